@@ -1,0 +1,96 @@
+"""Chaining undirected edge sets into curves.
+
+One piece of code for one idea: patch boundaries, sharp-edge sets, snapped crest lines, boundary
+loops and ground-truth curves all become vertex chains through :func:`chains`.
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+
+def unique_edges(edges: np.ndarray) -> np.ndarray:
+    """Sorted, de-duplicated undirected edges without self-loops.
+
+    Parameters
+    ----------
+    edges : (k, 2) int
+
+    Returns
+    -------
+    (e, 2) int64, each row ``a < b``, rows sorted lexicographically.
+    """
+    e = np.sort(np.asarray(edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    e = e[e[:, 0] != e[:, 1]]
+    return np.unique(e, axis=0) if len(e) else e
+
+
+def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
+    """Split an undirected edge set into maximal vertex chains.
+
+    A chain runs between *nodes*: vertices whose degree in the edge graph is not 2 (endpoints,
+    junctions) and any vertex listed in ``breaks`` (e.g. corners). Cycles through degree-2
+    vertices only come out closed, starting at their smallest vertex id so the result is
+    deterministic.
+
+    Parameters
+    ----------
+    edges : (k, 2) int
+        Undirected edges (duplicates and self-loops are ignored).
+    breaks : iterable of int, optional
+        Extra vertices at which chains are split.
+
+    Returns
+    -------
+    list of ``(vertices, closed)``; ``vertices`` is an int64 array of the chain in order. For a
+    closed chain ``vertices[0] == vertices[-1]``.
+    """
+    e = unique_edges(edges)
+    if len(e) == 0:
+        return []
+    n = int(e.max()) + 1
+    adj = sp.coo_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])),
+                        shape=(n, n)).tocsr()
+    indptr, nbr = adj.indptr, adj.indices
+    deg = np.diff(indptr)
+    is_node = (deg != 2) & (deg > 0)
+    if breaks is not None:
+        b = np.asarray(list(breaks), dtype=np.int64)
+        b = b[(b >= 0) & (b < n)]
+        is_node[b[deg[b] > 0]] = True
+    # visited flag per CSR slot (directed half-edge); mark both directions as a walk passes.
+    used = np.zeros(len(nbr), dtype=bool)
+
+    def slot(a, b):
+        lo, hi = indptr[a], indptr[a + 1]
+        return lo + int(np.searchsorted(nbr[lo:hi], b))
+
+    def walk(start, first_slot):
+        path = [start]
+        prev, cur, s = start, int(nbr[first_slot]), first_slot
+        while True:
+            used[s] = True
+            used[slot(cur, prev)] = True
+            path.append(cur)
+            if is_node[cur]:
+                break
+            lo, hi = indptr[cur], indptr[cur + 1]
+            nxt = lo if not used[lo] else lo + 1  # degree-2 vertex: take the other slot
+            if nxt >= hi or used[nxt]:
+                break  # closed a cycle back to its start
+            prev, cur, s = cur, int(nbr[nxt]), nxt
+        return np.asarray(path, dtype=np.int64)
+
+    out = []
+    for v in np.flatnonzero(is_node):
+        for s in range(indptr[v], indptr[v + 1]):
+            if not used[s]:
+                p = walk(int(v), s)
+                out.append((p, bool(p[0] == p[-1] and len(p) > 2)))
+    # what is left are cycles of degree-2 vertices
+    for v in np.flatnonzero(deg == 2):
+        lo = indptr[v]
+        if not used[lo]:
+            p = walk(int(v), lo)
+            out.append((p, True))
+    return out

@@ -1,0 +1,191 @@
+"""The common output type of every extractor: curves as mesh-vertex chains (DESIGN.md §4).
+
+SWFG and the baselines all return a :class:`Wireframe`; reconstruction and metrics read only this.
+Conventions: a curve is a path along mesh edges; a closed curve repeats its first vertex at the
+end; curves meet only at endpoints (junctions). The optional ``points`` keep an exact polyline
+(e.g. a crest line traced inside triangles) beside the snapped edge path.
+"""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import graph
+from .io import atomic_write, read_json, write_json
+
+FORMAT = "swfg-wireframe/1"
+KINDS = ("boundary", "feature", "extension")
+
+
+@dataclass
+class Curve:
+    """One wireframe curve.
+
+    Attributes
+    ----------
+    vertices : (k,) int64 mesh-vertex chain along mesh edges; closed ⇒ ``vertices[0] == vertices[-1]``
+    kind : "boundary" (patch boundary), "feature" (crest / sharp-edge line) or "extension"
+    sharp : median dihedral angle along the curve ≥ the sharp threshold (DESIGN.md §6)
+    points : (p, 3) float64 exact polyline, optional
+    """
+
+    vertices: np.ndarray
+    kind: str = "feature"
+    sharp: bool = False
+    points: np.ndarray | None = None
+
+    def __post_init__(self):
+        self.vertices = np.asarray(self.vertices, dtype=np.int64).reshape(-1)
+        if self.kind not in KINDS:
+            raise ValueError(f"curve kind must be one of {KINDS}, got {self.kind!r}")
+        if self.points is not None:
+            self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
+
+    @property
+    def closed(self) -> bool:
+        return len(self.vertices) > 2 and self.vertices[0] == self.vertices[-1]
+
+    @property
+    def edges(self) -> np.ndarray:
+        """(k-1, 2) consecutive vertex pairs."""
+        return np.stack([self.vertices[:-1], self.vertices[1:]], axis=1)
+
+
+@dataclass
+class Wireframe:
+    """A set of curves on one mesh, with provenance.
+
+    Attributes
+    ----------
+    curves : list of Curve
+    method : name of the extractor ("swfg", "dihedral", "crest", ...)
+    params : the extractor's parameters (JSON-able)
+    mesh : ``{"n_vertices", "n_faces", "sha256"}`` of the mesh the curves index
+    stats : filled by :func:`compute_stats` (plus any method-specific entries)
+    timing : ``{"total_s": .., "stages": {...}}``
+    """
+
+    curves: list = field(default_factory=list)
+    method: str = ""
+    params: dict = field(default_factory=dict)
+    mesh: dict = field(default_factory=dict)
+    stats: dict = field(default_factory=dict)
+    timing: dict = field(default_factory=dict)
+
+    def edges(self) -> np.ndarray:
+        """(k, 2) unique undirected mesh edges used by any curve (``a < b``)."""
+        if not self.curves:
+            return np.empty((0, 2), dtype=np.int64)
+        return graph.unique_edges(np.concatenate([c.edges for c in self.curves]))
+
+    def vertex_ids(self) -> np.ndarray:
+        """Sorted unique mesh-vertex ids on any curve."""
+        if not self.curves:
+            return np.empty(0, dtype=np.int64)
+        return np.unique(np.concatenate([c.vertices for c in self.curves]))
+
+
+def mesh_info(V, F) -> dict:
+    from .mesh import mesh_sha256
+
+    return {"n_vertices": int(len(V)), "n_faces": int(len(F)), "sha256": mesh_sha256(V, F)}
+
+
+def curves_from_edges(edges, kind="feature", breaks=None) -> list[Curve]:
+    """Chain an edge set into curves split at junctions, endpoints and ``breaks``."""
+    return [Curve(v, kind=kind) for v, _ in graph.chains(edges, breaks)]
+
+
+def is_sharp(curve: Curve, topo, angle_deg: float = 30.0) -> bool:
+    """Median |dihedral| along the curve's mesh edges ≥ ``angle_deg`` (DESIGN.md §6)."""
+    ids = topo.edge_ids(curve.edges)
+    ids = ids[ids >= 0]
+    if len(ids) == 0:
+        return False
+    return bool(np.degrees(np.median(np.abs(topo.dihedral[ids]))) >= angle_deg)
+
+
+def classify_sharp(curves, topo, angle_deg: float = 30.0) -> list[Curve]:
+    """Set each curve's ``sharp`` flag in place (and return the list)."""
+    for c in curves:
+        c.sharp = is_sharp(c, topo, angle_deg)
+    return curves
+
+
+def compute_stats(wf: Wireframe, V) -> dict:
+    """Curve counts, sharp ratio, total length, junctions and open endpoints; merged into
+    ``wf.stats`` (method-specific entries already there are kept)."""
+    V = np.asarray(V)
+    E = wf.edges()
+    deg = np.bincount(E.ravel(), minlength=len(V)) if len(E) else np.zeros(len(V), int)
+    n = len(wf.curves)
+    n_sharp = sum(bool(c.sharp) for c in wf.curves)
+    by_kind = {k: sum(c.kind == k for c in wf.curves) for k in KINDS}
+    length = float(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1).sum()) if len(E) else 0.0
+    open_ends = np.flatnonzero(deg == 1)
+    wf.stats.update({
+        "n_curves": n,
+        "n_sharp": int(n_sharp),
+        "sharp_ratio": (n_sharp / n) if n else 0.0,
+        "total_length": length,
+        "n_edges": int(len(E)),
+        "n_junctions": int((deg >= 3).sum()),
+        "n_open_endpoints": int(len(open_ends)),
+        "open_endpoints": open_ends.tolist(),
+        "by_kind": by_kind,
+    })
+    return wf.stats
+
+
+def to_dict(wf: Wireframe, V=None) -> dict:
+    curves = []
+    for c in wf.curves:
+        d = {"vertices": c.vertices.tolist(), "closed": c.closed, "kind": c.kind, "sharp": bool(c.sharp)}
+        if c.points is not None:
+            d["points"] = np.round(c.points, 9).tolist()
+        curves.append(d)
+    return {"format": FORMAT, "method": wf.method, "params": wf.params, "mesh": wf.mesh,
+            "curves": curves, "stats": wf.stats, "timing": wf.timing}
+
+
+def from_dict(d: dict, name="<wireframe>") -> Wireframe:
+    if d.get("format") != FORMAT:
+        raise ValueError(f"{name}: not a {FORMAT} file (format={d.get('format')!r})")
+    curves = [Curve(c["vertices"], kind=c.get("kind", "feature"), sharp=bool(c.get("sharp", False)),
+                    points=c.get("points")) for c in d.get("curves", [])]
+    return Wireframe(curves=curves, method=d.get("method", ""), params=d.get("params", {}),
+                     mesh=d.get("mesh", {}), stats=d.get("stats", {}), timing=d.get("timing", {}))
+
+
+def write_json_file(wf: Wireframe, path: str | os.PathLike) -> Path:
+    """Atomically write ``*.wire.json``."""
+    return write_json(path, to_dict(wf), indent=None)
+
+
+def read(path: str | os.PathLike) -> Wireframe:
+    """Read ``*.wire.json``, checking it against the mesh it claims when the caller compares
+    ``wf.mesh`` with :func:`mesh_info`."""
+    try:
+        d = read_json(path)
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: unreadable wireframe ({exc})") from None
+    return from_dict(d, name=str(path))
+
+
+def write_obj(wf: Wireframe, V, path: str | os.PathLike) -> Path:
+    """Atomically write a viewer-friendly OBJ: the used vertices as ``v`` lines and one ``l``
+    polyline per curve (1-based indices), grouped ``g sharp`` / ``g smooth``."""
+    V = np.asarray(V)
+    ids = wf.vertex_ids()
+    local = {int(v): i + 1 for i, v in enumerate(ids)}
+    lines = [f"# {FORMAT} method={wf.method} curves={len(wf.curves)}"]
+    lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in V[ids]]
+    for flag in (True, False):
+        group = [c for c in wf.curves if bool(c.sharp) == flag]
+        if group:
+            lines.append("g sharp" if flag else "g smooth")
+            lines += ["l " + " ".join(str(local[int(v)]) for v in c.vertices) for c in group]
+    return atomic_write(path, "\n".join(lines) + "\n")

@@ -1,0 +1,50 @@
+"""swfg.graph.chains: splitting edge sets at junctions, endpoints, breaks; cycles closed."""
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from swfg.graph import chains, unique_edges
+
+
+def as_sets(cs):
+    return sorted((tuple(v), c) for v, c in cs)
+
+
+def test_path_and_cycle():
+    assert as_sets(chains([[0, 1], [1, 2], [2, 3]])) == [((0, 1, 2, 3), False)]
+    (v, closed), = chains([[3, 4], [4, 5], [5, 3]])
+    assert closed and v[0] == v[-1] == 3 and len(v) == 4
+
+
+def test_junction_splits_into_three():
+    cs = chains([[0, 1], [1, 2], [1, 3], [3, 4]])
+    assert len(cs) == 3 and all(1 in (v[0], v[-1]) for v, _ in cs)
+
+
+def test_breaks_split_a_path_and_anchor_a_cycle():
+    assert len(chains([[0, 1], [1, 2], [2, 3]], breaks=[2])) == 2
+    (v, closed), = chains([[0, 1], [1, 2], [2, 0]], breaks=[2])
+    assert closed and v[0] == v[-1] == 2
+
+
+def test_duplicates_and_self_loops_ignored():
+    assert len(unique_edges([[1, 0], [0, 1], [2, 2]])) == 1
+    assert as_sets(chains([[1, 0], [0, 1], [2, 2]])) == [((0, 1), False)]
+    assert chains(np.empty((0, 2), int)) == []
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 25), st.integers(0, 25)), max_size=60))
+def test_chains_partition_the_edge_set(edges):
+    """Every edge appears in exactly one chain; chain interiors have degree 2."""
+    E = unique_edges(np.array(edges, dtype=np.int64).reshape(-1, 2))
+    cs = chains(E)
+    got = [tuple(sorted(p)) for v, _ in cs for p in zip(v[:-1], v[1:])]
+    assert sorted(got) == sorted(map(tuple, E.tolist()))
+    deg = np.bincount(E.ravel(), minlength=26) if len(E) else np.zeros(26, int)
+    for v, closed in cs:
+        assert all(deg[u] == 2 for u in v[1:-1])
+        if closed:
+            assert v[0] == v[-1]

@@ -1,0 +1,250 @@
+"""swfg.mesh: loading, validation (bad input → clear MeshError), normalisation, topology."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from swfg.mesh import MeshError, Topology, load_mesh, normalize, validate
+
+
+def box(subdiv=0):
+    m = trimesh.creation.box(extents=(2.0, 1.0, 0.5))
+    for _ in range(subdiv):
+        m = m.subdivide()
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+# ------------------------------------------------------------------ validation: fatal defects
+
+def test_empty_mesh_is_an_error():
+    with pytest.raises(MeshError, match="m.obj: empty mesh"):
+        validate(np.empty((0, 3)), np.empty((0, 3), int), "m.obj")
+    with pytest.raises(MeshError, match="no faces"):
+        validate(np.eye(3), np.empty((0, 3), int), "m.obj")
+
+
+def test_nan_coordinates_named():
+    V, F = box()
+    V = V.copy()
+    V[3, 1] = np.nan
+    with pytest.raises(MeshError, match=r"part\.ply: 1 vertices have non-finite .* index 3"):
+        validate(V, F, "part.ply")
+
+
+def test_out_of_range_indices_named():
+    V, F = box()
+    F = F.copy()
+    F[5, 2] = 10**9
+    with pytest.raises(MeshError, match=r"out of range .* first face 5"):
+        validate(V, F, "x.off")
+    F[5, 2] = -1
+    with pytest.raises(MeshError, match="out of range"):
+        validate(V, F, "x.off")
+
+
+def test_non_manifold_edge_is_fatal():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    F = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    with pytest.raises(MeshError, match=r"fin\.stl: 1 non-manifold edges .* vertices 0 and 1 \(3 faces\)"):
+        validate(V, F, "fin.stl")
+
+
+def test_wrong_shapes():
+    with pytest.raises(MeshError, match=r"shape \(n, 3\)"):
+        validate(np.zeros((4, 2)), np.array([[0, 1, 2]]), "a")
+    with pytest.raises(MeshError, match="triangles"):
+        validate(np.zeros((4, 3)), np.array([[0, 1, 2, 3]]), "a")
+    with pytest.raises(MeshError, match="not integers"):
+        validate(np.eye(3), np.array([[0, 1, 1.5]]), "a")
+
+
+# ------------------------------------------------------------------ validation: repairs
+
+def test_repairs_are_counted_not_fatal():
+    V, F = box()
+    # a triangle soup: every face with its own three vertices
+    Vs, Fs = V[F].reshape(-1, 3), np.arange(3 * len(F)).reshape(-1, 3)
+    Fs = np.vstack([Fs, Fs[:2], [[0, 0, 1]], [[0, 1, 2]]])  # 2 copies, 1 degenerate, 1 re-listed
+    Vs = np.vstack([Vs, [[9, 9, 9]]])  # unreferenced
+    V2, F2, rep = validate(Vs, Fs, "soup")
+    assert len(F2) == len(F) and len(V2) == len(V)
+    assert rep["merged_vertices"] == 3 * len(F) - len(V)
+    assert rep["duplicate_faces"] == 3  # the two copies plus the re-listed first face
+    assert rep["degenerate_faces"] == 1
+    assert rep["unreferenced_vertices"] == 1
+    assert rep["watertight"] and rep["n_components"] == 1 and rep["winding_consistent"]
+
+
+def test_zero_area_face_dropped():
+    V, F = box()
+    V = np.vstack([V, [[0.1, 0.1, 5], [0.2, 0.2, 5], [0.3, 0.3, 5]]])  # collinear
+    F = np.vstack([F, [[8, 9, 10]]])
+    _, F2, rep = validate(V, F, "a")
+    assert rep["degenerate_faces"] == 1 and len(F2) == 12
+
+
+def test_open_and_multi_component_reported():
+    V, F = box()
+    V2 = np.vstack([V, V + 5])
+    F2 = np.vstack([F[1:], F + len(V)])
+    _, _, rep = validate(V2, F2, "two")
+    assert rep["n_components"] == 2 and rep["n_boundary_loops"] == 1 and not rep["watertight"]
+
+
+# ------------------------------------------------------------------ property tests on bad arrays
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(V=arrays(np.float64, st.tuples(st.integers(0, 12), st.just(3)),
+                elements=st.floats(allow_nan=True, allow_infinity=True, width=64)),
+       F=arrays(np.int64, st.tuples(st.integers(0, 12), st.just(3)),
+                elements=st.integers(-3, 2**40)))
+def test_arbitrary_arrays_validate_or_raise_mesherror(V, F):
+    try:
+        V2, F2, rep = validate(V, F, "fuzz.obj")
+    except MeshError as exc:
+        assert str(exc).startswith("fuzz.obj: ")
+        return
+    assert np.isfinite(V2).all() and len(F2) > 0
+    assert F2.min() >= 0 and F2.max() < len(V2)
+    assert rep["n_faces"] == len(F2)
+
+
+# ------------------------------------------------------------------ files
+
+@pytest.mark.parametrize("content, defect", [
+    (b"", "empty file"),
+    (b"v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n", None),          # truncated vertex line
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", None),         # index beyond the vertices
+    (b"v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "non-finite"),
+    (b"v 0 0 0\nv 1 0 0\n", "empty mesh"),                     # no faces
+])
+def test_bad_obj_files(tmp_path, content, defect):
+    p = tmp_path / "bad.obj"
+    p.write_bytes(content)
+    with pytest.raises(MeshError) as info:
+        load_mesh(p)
+    assert str(info.value).startswith(str(p))
+    if defect:
+        assert defect in str(info.value)
+
+
+@settings(max_examples=25, deadline=None)
+@given(blob=st.binary(min_size=1, max_size=400), suffix=st.sampled_from([".obj", ".ply", ".stl", ".off"]))
+def test_binary_garbage_gives_mesherror(tmp_path_factory, blob, suffix):
+    p = tmp_path_factory.mktemp("g") / f"garbage{suffix}"
+    p.write_bytes(blob)
+    try:
+        V, F, _ = load_mesh(p)
+    except MeshError as exc:
+        assert str(exc).startswith(str(p))
+    else:  # garbage that happens to parse must still be a valid mesh
+        assert len(F) and F.max() < len(V)
+
+
+def test_missing_and_unsupported_files(tmp_path):
+    with pytest.raises(MeshError, match="no such file"):
+        load_mesh(tmp_path / "nope.ply")
+    (tmp_path / "a.xyz").write_text("1 2 3\n")
+    with pytest.raises(MeshError, match="unsupported file type"):
+        load_mesh(tmp_path / "a.xyz")
+    (tmp_path / "bad.step").write_text("ISO-10303-21;\nthis is not step\n")
+    with pytest.raises(MeshError, match="bad.step"):
+        load_mesh(tmp_path / "bad.step")
+
+
+def test_roundtrip_ply(tmp_path):
+    from swfg.io import write_mesh
+
+    V, F = box(1)
+    write_mesh(tmp_path / "b.ply", V, F)
+    V2, F2, rep = load_mesh(tmp_path / "b.ply")
+    assert np.allclose(V2, V) and np.array_equal(F2, F) and rep["watertight"]
+
+
+@pytest.mark.shared
+def test_hexme_step_watertight_near_target(hexme_dir):
+    """Issue 2: every HexMe STEP part meshes watertight and manifold within ±10% of 50k."""
+    for p in sorted(hexme_dir.glob("*.st*p")):
+        V, F, rep = load_mesh(p, 50_000)
+        assert abs(len(F) / 50_000 - 1) <= 0.10, (p.name, len(F))
+        assert rep["watertight"] and rep["winding_consistent"], p.name
+
+
+# ------------------------------------------------------------------ normalisation
+
+def test_normalize_unit_diagonal_and_transform():
+    V, _ = box()
+    V = V * 7 + [3, -2, 11]
+    Vn, T = normalize(V)
+    lo, hi = Vn.min(0), Vn.max(0)
+    assert np.allclose((lo + hi) / 2, 0) and np.isclose(np.linalg.norm(hi - lo), 1)
+    assert np.allclose((np.c_[V, np.ones(len(V))] @ T.T)[:, :3], Vn)
+
+
+# ------------------------------------------------------------------ topology
+
+def test_cube_topology():
+    V, F = box()
+    T = Topology(V, F)
+    assert T.edges.shape == (18, 2) and np.all(T.edge_face_count == 2)
+    assert np.allclose(T.face_areas.sum(), 2 * (2 * 1 + 2 * 0.5 + 1 * 0.5))
+    d = np.degrees(T.dihedral)
+    assert np.sum(np.isclose(d, 90)) == 12 and np.sum(np.isclose(d, 0)) == 6
+    assert T.face_adjacency.shape == (18, 2)
+    assert (T.face_neighbors >= 0).all()
+    assert T.boundary_loops == [] and T.face_components.max() == 0 and T.winding_consistent
+    # every face's neighbour across edge j shares that edge
+    for f in range(len(F)):
+        for j in range(3):
+            g = T.face_neighbors[f, j]
+            assert T.face_edges[f, j] in T.face_edges[g]
+
+
+def test_concave_dihedral_is_negative():
+    # an L-shaped prism has one concave edge running along its length
+    import gmsh  # noqa: F401
+    from swfg.cad import gmsh_session, mesh_current_model
+
+    with gmsh_session() as g:
+        a = g.model.occ.addBox(0, 0, 0, 2, 1, 1)
+        b = g.model.occ.addBox(0, 0, 0, 1, 2, 1)
+        g.model.occ.fuse([(3, a)], [(3, b)])
+        g.model.occ.synchronize()
+        V, F = mesh_current_model(g, 2000).mesh
+    V, F, rep = validate(V, F, "L")
+    assert rep["watertight"]
+    T = Topology(V, F)
+    d = np.degrees(T.dihedral)
+    concave = T.edges[np.isclose(d, -90, atol=1e-6)]
+    assert len(concave) > 0
+    pts = V[concave.ravel()]
+    assert np.allclose(pts[:, :2], [1, 1])  # the re-entrant edge x = y = 1
+
+
+def test_rings_and_edge_ids():
+    V, F = box(2)
+    T = Topology(V, F)
+    v = 0
+    ring = T.one_ring(v)
+    assert set(ring) == set(T.edges[T.edges[:, 0] == v, 1]) | set(T.edges[T.edges[:, 1] == v, 0])
+    R2 = T.k_ring(2)
+    two = set(R2.indices[R2.indptr[v]:R2.indptr[v + 1]])
+    expect = set(ring) | {w for u in ring for w in T.one_ring(u)}
+    assert two == expect - {v}
+    ids = T.edge_ids(np.vstack([T.edges[::-1, ::-1], [[0, 0]]]))
+    assert np.array_equal(ids[:-1], np.arange(len(T.edges))[::-1]) and ids[-1] == -1
+
+
+def test_boundary_loops_of_open_mesh():
+    m = trimesh.creation.cylinder(radius=1, height=1, sections=32)
+    # drop both caps: faces whose normal is vertical
+    keep = np.abs(m.face_normals[:, 2]) < 0.5
+    V, F, rep = validate(m.vertices, m.faces[keep], "tube")
+    T = Topology(V, F)
+    loops = T.boundary_loops
+    assert len(loops) == 2 and all(lp[0] == lp[-1] and len(lp) == 33 for lp in loops)
+    assert rep["n_boundary_loops"] == 2
