@@ -60,17 +60,32 @@ def read_json(path: str | os.PathLike):
         return json.load(fh)
 
 
+def ply_bytes(V: np.ndarray, F: np.ndarray) -> bytes:
+    """Binary little-endian PLY with float64 coordinates (trimesh's exporter writes float32, which
+    would change the mesh, and so its hash, on every write/read round trip)."""
+    V = np.ascontiguousarray(V, dtype="<f8")
+    F = np.asarray(F, dtype="<i4")
+    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(V)}\n"
+              "property double x\nproperty double y\nproperty double z\n"
+              f"element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n")
+    faces = np.empty(len(F), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    faces["n"], faces["v"] = 3, F
+    return header.encode("ascii") + V.tobytes() + faces.tobytes()
+
+
 def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> Path:
     """Atomically write a triangle mesh; the format follows the suffix (PLY, OBJ, STL, OFF).
+    PLY keeps float64 coordinates exactly.
 
     Parameters
     ----------
     V : (n, 3) float
     F : (m, 3) int
     """
+    path = Path(path)
+    if path.suffix.lower() == ".ply":
+        return atomic_write(path, ply_bytes(V, F))
     import trimesh
 
-    path = Path(path)
     tm = trimesh.Trimesh(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64), process=False)
-    data = tm.export(file_type=path.suffix.lstrip(".").lower())
-    return atomic_write(path, data)
+    return atomic_write(path, tm.export(file_type=path.suffix.lstrip(".").lower()))

@@ -104,8 +104,9 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
     (unless merging would glue touching parts along non-manifold edges: then they are kept apart
     and counted as ``coincident_vertices_kept``),
     faces with a repeated index or zero area dropped, duplicate faces (same vertex set) dropped,
-    unreferenced vertices removed. Open boundaries and several components are allowed and
-    reported.
+    unreferenced vertices removed, faces re-wound consistently and outward on closed components
+    (the dihedral sign convention needs it; gmsh meshes some OCC faces, e.g. lofts, against the
+    solid's orientation). Open boundaries and several components are allowed and reported.
 
     Parameters
     ----------
@@ -150,7 +151,7 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
                               f"[0, {len(V)}), first face {i}: {F[i].tolist()}")
     report = {"n_vertices_in": int(len(V)), "n_faces_in": int(len(F)),
               "merged_vertices": 0, "degenerate_faces": 0, "duplicate_faces": 0,
-              "unreferenced_vertices": 0, "coincident_vertices_kept": 0}
+              "unreferenced_vertices": 0, "coincident_vertices_kept": 0, "flipped_faces": 0}
     if repair:
         V0, F0 = V, F
         V, F, report = _repair(V0, F0, dict(report))
@@ -165,6 +166,10 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
                 V, F, report = V1, F1, rep1
     topo = Topology(V, F)
     counts = topo.edge_face_count
+    if repair and not (counts > 2).any():
+        F, report["flipped_faces"] = _orient(topo)
+        if report["flipped_faces"]:
+            topo = Topology(V, F)
     if (counts > 2).any():
         k = int(np.flatnonzero(counts > 2)[0])
         a, b = topo.edges[k]
@@ -196,9 +201,10 @@ def _repair(V, F, report, merge=True):
     # repeated index or zero area
     e1, e2 = V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]]
     area2 = np.linalg.norm(np.cross(e1, e2), axis=1)
-    scale = np.ptp(V, axis=0).max() if len(V) else 1.0
-    degenerate = ((F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2])
-                  | (area2 <= 1e-14 * scale**2))
+    scale = float(np.ptp(V, axis=0).max()) or 1.0
+    with np.errstate(over="ignore", invalid="ignore"):  # astronomically large coordinates
+        tiny = (area2 / scale) / scale <= 1e-14
+    degenerate = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]) | tiny
     report["degenerate_faces"] = int(degenerate.sum())
     F = F[~degenerate]
     # duplicate faces: same vertex set, whatever the winding
@@ -213,6 +219,31 @@ def _repair(V, F, report, merge=True):
         report["unreferenced_vertices"] = int((~used).sum())
         V, F = V[used], remap[F]
     return V, F, report
+
+
+def _orient(topo: "Topology"):
+    """Faces wound consistently per component and outward where the component is closed.
+
+    Returns the faces and how many were flipped."""
+    F = topo.F
+    if not topo.winding_consistent:
+        import trimesh
+
+        tm = trimesh.Trimesh(topo.V, F, process=False, validate=False)
+        trimesh.repair.fix_winding(tm)
+        F = np.asarray(tm.faces, dtype=np.int64)
+    # signed volume per component (divergence theorem); flip closed components that point inward
+    comp = topo.face_components
+    a, b, c = (topo.V[F[:, i]] for i in range(3))
+    vol = np.bincount(comp, weights=np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0)
+    open_edges = topo.edge_face_count == 1
+    open_comp = np.zeros(len(vol), dtype=bool)
+    open_comp[comp[topo.edge_faces[open_edges, 0]]] = True
+    inward = (vol < 0) & ~open_comp
+    if inward.any():
+        F = np.where(inward[comp][:, None], F[:, ::-1], F)
+    flipped = int((F != topo.F).any(axis=1).sum())
+    return (F if flipped else topo.F), flipped
 
 
 # --------------------------------------------------------------------------------------------

@@ -162,7 +162,7 @@ def test_roundtrip_ply(tmp_path):
     V, F = box(1)
     write_mesh(tmp_path / "b.ply", V, F)
     V2, F2, rep = load_mesh(tmp_path / "b.ply")
-    assert np.allclose(V2, V) and np.array_equal(F2, F) and rep["watertight"]
+    assert np.array_equal(V2, V) and np.array_equal(F2, F) and rep["watertight"]  # float64 kept exactly
 
 
 @pytest.mark.shared
@@ -248,3 +248,16 @@ def test_boundary_loops_of_open_mesh():
     loops = T.boundary_loops
     assert len(loops) == 2 and all(lp[0] == lp[-1] and len(lp) == 33 for lp in loops)
     assert rep["n_boundary_loops"] == 2
+
+
+def test_winding_made_consistent_and_outward():
+    V, F = box(1)
+    inverted = F[:, ::-1]
+    _, F2, rep = validate(V, inverted, "inside-out")
+    assert rep["flipped_faces"] == len(F) and np.array_equal(F2, F)
+    mixed = F.copy()
+    mixed[::3] = mixed[::3, ::-1]
+    _, F3, rep = validate(V, mixed, "mixed")
+    assert rep["winding_consistent"] and rep["flipped_faces"] == len(F[::3])
+    assert Topology(V, F3).winding_consistent
+    assert np.isclose(trimesh.Trimesh(V, F3, process=False).volume, 1.0)
