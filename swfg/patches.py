@@ -1,0 +1,243 @@
+"""SWFG's post-processing of VSA patches (paper §3.3.1 a-c and §3.3.4 Alg. 1).
+
+- :func:`merge_coplanar` — (a) merge adjacent patches whose proxy normals differ by < 10°;
+- :func:`separate` — (b) split patches whose normal variance alpha (Eq. 1-2) exceeds 0.03;
+- :func:`relabel_boundaries` — (c) move boundary triangles to the neighbouring patch with the smaller
+  vertex-normal L2,1 distance (Eq. 3);
+- :func:`smooth_boundaries` — Alg. 1: a triangle with two or more edges against one other patch moves
+  to it, until nothing moves.
+
+All keep every patch edge-connected. The two face-moving steps move, per round, only faces whose
+removal cannot disconnect their patch (see :func:`_safe_to_leave`) and no two faces sharing a
+vertex, so each round's moves are independent of each other.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .mesh import Topology
+from .vsa import (VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency,
+                  split_labels)
+
+
+def merge_coplanar(topo: Topology, labels, angle_deg: float = 10.0) -> np.ndarray:
+    """(§3.3.1 a) Merge adjacent patches whose proxies differ by less than ``angle_deg``,
+    repeatedly (proxies refitted after each round), most parallel pairs first.
+
+    Parameters
+    ----------
+    labels : (m,) int
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    labels = compact(labels)
+    cos_t = np.cos(np.radians(angle_deg))
+    while True:
+        P = fit_proxies(topo, labels)
+        adj = patch_adjacency(topo, labels)
+        if len(adj) == 0:
+            return labels
+        a, b = adj[:, 0], adj[:, 1]
+        c = np.einsum("ij,ij->i", P[a], P[b])
+        ok = c > cos_t
+        if not ok.any():
+            return labels
+        # a matching of the most parallel pairs: each patch merges at most once per round
+        order = np.flatnonzero(ok)[np.lexsort((b[ok], a[ok], -c[ok]))]
+        target = np.arange(len(P))
+        used = np.zeros(len(P), dtype=bool)
+        for r in order:
+            if not (used[a[r]] or used[b[r]]):
+                used[a[r]] = used[b[r]] = True
+                target[b[r]] = a[r]
+        labels = compact(target[labels])
+
+
+def normal_variance(topo: Topology, labels) -> np.ndarray:
+    """(k,) alpha of each patch (Eq. 1-2): ``mean_i |q_i - q_bar|^2`` over its face normals ``q_i``,
+    ``q_bar`` their plain (unweighted, as in Eq. 2) mean."""
+    labels = np.asarray(labels, dtype=np.int64)
+    k = int(labels.max()) + 1
+    q = topo.face_normals
+    cnt = np.bincount(labels, minlength=k).astype(float)
+    qbar = np.stack([np.bincount(labels, weights=q[:, c], minlength=k) for c in range(3)], axis=1)
+    qbar /= cnt[:, None]
+    sq = np.bincount(labels, weights=np.einsum("ij,ij->i", q, q), minlength=k) / cnt
+    return np.maximum(sq - np.einsum("ij,ij->i", qbar, qbar), 0.0)
+
+
+def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10) -> np.ndarray:
+    """(§3.3.1 b) Split every patch whose alpha (Eq. 1-2) exceeds ``alpha`` with a 2-proxy VSA
+    restricted to it, until every patch is at or below ``alpha``.
+
+    Terminates: a split always leaves two non-empty parts, and a single face has alpha 0.
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    labels = compact(labels)
+    scratch = np.full(len(labels) + 1, -1, dtype=np.int64)
+    while True:
+        bad = np.flatnonzero(normal_variance(topo, labels) > alpha)
+        if len(bad) == 0:
+            return labels
+        for r in bad:  # new halves get fresh labels, so the old ids of `bad` stay valid
+            labels = split_labels(topo, labels, int(r), max_iter, scratch)
+        labels = compact(labels)
+
+
+# --------------------------------------------------------------------------------------------
+# moving boundary faces
+
+
+def _neighbor_labels(topo: Topology, labels) -> np.ndarray:
+    """(m, 3) label across each face edge, -1 across the mesh boundary."""
+    nb = topo.face_neighbors
+    return np.where(nb >= 0, labels[np.maximum(nb, 0)], -1)
+
+
+def _safe_to_leave(topo: Topology, labels, nl, idx) -> np.ndarray:
+    """(len(idx),) bool: removing face ``idx[t]`` cannot disconnect its patch (nor empty it).
+
+    Safe when the face has exactly one neighbour in its patch (a leaf of the patch's face graph),
+    or two whose shared vertex is interior to the mesh with every face around it in the patch (the
+    fan around that vertex still joins the two neighbours).
+    """
+    own = nl[idx] == labels[idx, None]
+    n_own = own.sum(axis=1)
+    safe = n_own == 1
+    two = np.flatnonzero(n_own == 2)
+    if len(two):
+        # edge j of a face is (F[j], F[j+1]); the edge that is not own is opposite vertex j+2
+        odd = np.argmin(own[two], axis=1)
+        v = topo.F[idx[two], (odd + 2) % 3]
+        vf = topo.vertex_faces.tocsr()[v]  # every vertex has a face (validated meshes)
+        lab = labels[vf.indices]
+        start = vf.indptr[:-1]
+        uniform = np.minimum.reduceat(lab, start) == np.maximum.reduceat(lab, start)
+        on_boundary = np.zeros(len(topo.V), dtype=bool)
+        on_boundary[topo.edges[topo.boundary_edges].ravel()] = True
+        safe[two] = uniform & ~on_boundary[v]
+    return safe
+
+
+def _independent(topo: Topology, idx, priority) -> np.ndarray:
+    """The faces of ``idx`` whose ``priority`` (distinct values, one per entry) is the highest
+    among ``idx``'s faces at each of their three vertices: no two returned faces share a vertex."""
+    if len(idx) == 0:
+        return idx
+    best = np.full(len(topo.V), -np.inf)
+    np.maximum.at(best, topo.F[idx].ravel(), np.repeat(priority, 3))
+    return idx[(best[topo.F[idx]] == priority[:, None]).all(axis=1)]
+
+
+def _boundary_faces(nl, labels) -> np.ndarray:
+    """Faces with a neighbour in another patch."""
+    return np.flatnonzero(((nl >= 0) & (nl != labels[:, None])).any(axis=1))
+
+
+def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndarray:
+    """(§3.3.1 c, Eq. 3) Reassign boundary triangles to the adjacent patch with the smallest
+    L2,1 distance ``∫_T |n(x) - N_i|^2 dx``, with ``n(x)`` interpolated from the vertex normals
+    (``= A_T (2 - 2 n̄_T·N_i)`` for unit normals, ``n̄_T`` the mean of the three vertex normals).
+
+    Proxies are fixed during the rounds, so every move strictly lowers the total distance and the
+    loop ends; only connectivity-safe moves are made and no patch is emptied.
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    labels = compact(labels)
+    P = fit_proxies(topo, labels)
+    nbar = topo.vertex_normals[topo.F].mean(axis=1)
+    A = topo.face_areas
+    nl = _neighbor_labels(topo, labels)
+    active = _boundary_faces(nl, labels)
+    vf = topo.vertex_faces.tocsr()
+    for _ in range(max_rounds):
+        # only faces near the last moves (or left over) can change; the rest stay as they were
+        idx = active[((nl[active] >= 0) & (nl[active] != labels[active, None])).any(axis=1)]
+        nli, own = nl[idx], labels[idx]
+        cost = A[idx, None] * (2.0 - 2.0 * np.einsum("ij,ikj->ik", nbar[idx], P[np.maximum(nli, 0)]))
+        cost[(nli < 0) | (nli == own[:, None])] = np.inf
+        own_cost = A[idx] * (2.0 - 2.0 * np.einsum("ij,ij->i", nbar[idx], P[own]))
+        j = np.argmin(cost, axis=1)
+        gain = own_cost - cost[np.arange(len(idx)), j]
+        ok = gain > 1e-12 * A[idx]
+        ok[ok] = _safe_to_leave(topo, labels, nl, idx[ok])
+        if not ok.any():
+            break
+        sel = np.flatnonzero(ok)
+        rank = np.empty(len(sel))
+        rank[np.lexsort((-idx[sel], gain[sel]))] = np.arange(len(sel))  # larger gain, lower id
+        move = _independent(topo, idx[sel], rank)
+        pos = np.searchsorted(idx, move)
+        labels = labels.copy()
+        labels[move] = nli[pos, j[pos]]
+        nl = _neighbor_labels(topo, labels)
+        near = np.unique(vf[topo.F[move].ravel()].indices)
+        active = np.union1d(near, np.setdiff1d(idx[sel], move))
+    return compact(labels)
+
+
+def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000) -> np.ndarray:
+    """Alg. 1 (§3.3.4): a triangle with two or more edges on the boundary with one other patch
+    moves to that patch; repeat until nothing moves. Faces of smaller patches move first (Alg. 1
+    sorts the patches by face count).
+
+    Each move removes at least one patch-boundary edge, so the loop ends. A moving face has at most
+    one edge inside its patch, so its patch stays connected; a patch reduced to such faces can
+    disappear (labels are renumbered), which is what Alg. 1 does to one- or two-triangle slivers.
+
+    Parameters
+    ----------
+    labels : (m,) int
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    labels = compact(labels)
+    for _ in range(max_rounds):
+        nl = _neighbor_labels(topo, labels)
+        idx = _boundary_faces(nl, labels)
+        nli = nl[idx]
+        other = (nli >= 0) & (nli != labels[idx, None])
+        # of three edges at most one other label can hold two; it is then the label of edge 0 or 1
+        j0 = np.where(other[:, 0] & ((nli[:, 0] == nli[:, 1]) | (nli[:, 0] == nli[:, 2])), nli[:, 0], -1)
+        j1 = np.where(other[:, 1] & (nli[:, 1] == nli[:, 2]), nli[:, 1], -1)
+        target = np.maximum(j0, j1)
+        sel = np.flatnonzero(target >= 0)
+        if len(sel) == 0:
+            break
+        size = np.bincount(labels)
+        rank = np.empty(len(sel))
+        rank[np.lexsort((-idx[sel], -size[labels[idx[sel]]]))] = np.arange(len(sel))  # small patch first
+        move = _independent(topo, idx[sel], rank)
+        labels = labels.copy()
+        labels[move] = target[np.searchsorted(idx, move)]
+    return compact(labels)
+
+
+def postprocess(topo: Topology, labels, params: VSAParams | None = None) -> np.ndarray:
+    """SWFG's additions to a VSA partition, in the paper's order: coplanar merge (a), alpha
+    separation (b), boundary relabelling (c); connectivity checked at the end (a no-op unless a
+    step misbehaved).
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    params = params or VSAParams()
+    labels = compact(labels)
+    if params.merge_angle_deg:
+        labels = merge_coplanar(topo, labels, params.merge_angle_deg)
+    if params.alpha is not None:
+        labels = separate(topo, labels, params.alpha)
+    if params.relabel:
+        labels = relabel_boundaries(topo, labels)
+    return enforce_connectivity(topo, labels, params.fragment_frac)

@@ -1,0 +1,775 @@
+"""Variational Shape Approximation (Cohen-Steiner, Alliez & Desbrun 2004) with the L2,1 metric,
+plus SWFG's patch-count search (paper §3.3.1, Fig. 6).
+
+A partition is a per-face label array; every label is one proxy (a unit normal ``N_i``). With face
+normals ``n_f`` and areas ``A_f`` the L2,1 error of a face is ``A_f |n_f - N_i|^2`` and the best
+proxy of a region is its area-weighted mean normal, for which the region's energy is
+``2 (A_R - |S_R|)`` with ``S_R = sum A_f n_f``.
+
+Invariants kept by every function here: labels are contiguous ``0..k-1`` numbered by first face
+(:func:`compact`), cover every face, and every patch is edge-connected (flooding grows each region
+from one seed across shared edges; merges join adjacent regions; splits flood inside one region).
+Lloyd energies never increase: an iteration whose energy would rise is rejected and ends the run.
+The flood is the one numba kernel (a heap cannot be vectorised); everything else is numpy. Splits
+work on :func:`restrict`-ed sub-meshes so that their cost follows the patch, not the mesh.
+
+The SWFG post-processing (coplanar merge, alpha separation, boundary relabelling, Alg. 1
+smoothing) lives in :mod:`swfg.patches`; :func:`partition` chains both.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+from scipy.sparse.csgraph import connected_components
+
+from .mesh import Topology
+
+SEEDINGS = ("hierarchical", "incremental", "random")
+
+
+@dataclass
+class VSAParams:
+    """Parameters of :func:`partition` (VSA, SWFG post-processing and the patch-count search).
+
+    seeding : "hierarchical" (CGAL-style: double the proxies, each into a worst region, relax),
+        "incremental" (one proxy at a time into the worst region, relax) or "random" (``seed``).
+    max_iter, tol : Lloyd cap and relative-energy-drop stop (DESIGN §5.1).
+    n_relax : Lloyd iterations after each seeding insertion.
+    max_teleports : teleport attempts after convergence (merge the cheapest adjacent pair, reseed in
+        the worst region; kept only when the energy drops).
+    merge_angle_deg : (§3.3.1 a) merge adjacent patches whose proxies differ by less; None disables.
+    alpha : (§3.3.1 b, Eq. 1-2) split patches whose normal variance exceeds it; None disables.
+    relabel : (§3.3.1 c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
+    smooth : run Alg. 1 at the end (the pipeline normally calls
+        :func:`swfg.patches.smooth_boundaries` itself, after feature extraction).
+    fragment_frac : a disconnected fragment smaller than this fraction of its patch's area is
+        handed to a neighbour; larger fragments become patches of their own.
+    n0, step, n_max, search_tol, patience : the search (Fig. 6): n = n0, n0+step, ... up to n_max,
+        stopping once the objective's relative change stays below ``search_tol`` for ``patience``
+        consecutive steps; the first n of that stable run is chosen.
+    """
+
+    seeding: str = "hierarchical"
+    seed: int = 0
+    max_iter: int = 30
+    tol: float = 1e-4
+    n_relax: int = 3
+    max_teleports: int = 4
+    merge_angle_deg: float | None = 10.0
+    alpha: float | None = 0.03
+    relabel: bool = True
+    smooth: bool = False
+    fragment_frac: float = 0.25
+    n0: int = 10
+    step: int = 3
+    n_max: int = 120
+    search_tol: float = 0.02
+    patience: int = 2
+
+    def __post_init__(self):
+        if self.seeding not in SEEDINGS:
+            raise ValueError(f"seeding must be one of {SEEDINGS}, got {self.seeding!r}")
+        if self.max_iter < 1 or self.step < 1 or self.n0 < 1 or self.patience < 1:
+            raise ValueError("max_iter, step, n0 and patience must be >= 1")
+        if self.alpha is not None and not self.alpha > 0:
+            raise ValueError(f"alpha must be > 0 or None, got {self.alpha}")
+        if self.merge_angle_deg is not None and not 0 <= self.merge_angle_deg < 90:
+            raise ValueError(f"merge_angle_deg must be in [0, 90), got {self.merge_angle_deg}")
+
+
+@dataclass
+class Partition:
+    """Result of :func:`partition`.
+
+    labels : (m,) int64, contiguous 0..k-1, every patch edge-connected
+    proxies : (k, 3) unit normals (area-weighted mean face normal of each patch)
+    energy_history : L2,1 energy after each accepted Lloyd iteration / teleport of the final VSA
+        run (non-increasing)
+    n_patches : k, the number of patches after post-processing
+    search_curve : [(n_proxies, objective)] for every n tried by the search (empty for a fixed n)
+    n_proxies : the VSA proxy count used (chosen by the search, or the one asked for)
+    """
+
+    labels: np.ndarray
+    proxies: np.ndarray
+    energy_history: list[float]
+    n_patches: int
+    search_curve: list[tuple[int, float]] = field(default_factory=list)
+    n_proxies: int = 0
+
+
+# --------------------------------------------------------------------------------------------
+# labels and proxies
+
+
+def compact(labels) -> np.ndarray:
+    """Renumber labels to 0..k-1 in order of each label's first face.
+
+    Parameters
+    ----------
+    labels : (m,) int, any values
+
+    Returns
+    -------
+    (m,) int64
+    """
+    labels = np.asarray(labels, dtype=np.int64)
+    uniq, first, inv = np.unique(labels, return_index=True, return_inverse=True)
+    rank = np.empty(len(uniq), dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(len(uniq))
+    return rank[inv.reshape(-1)]
+
+
+def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
+    """Best L2,1 proxy of each region: normalised area-weighted mean face normal.
+
+    A region whose weighted normals cancel (e.g. one proxy on a closed surface) falls back to the
+    normal of its largest face, so the proxy is always a unit vector.
+
+    Parameters
+    ----------
+    labels : (m,) int, 0..k-1
+
+    Returns
+    -------
+    (k, 3) float64 unit normals
+    """
+    labels = np.asarray(labels, dtype=np.int64)
+    k = int(labels.max()) + 1 if k is None else k
+    w = topo.face_normals * topo.face_areas[:, None]
+    S = np.stack([np.bincount(labels, weights=w[:, c], minlength=k) for c in range(3)], axis=1)
+    norm = np.linalg.norm(S, axis=1)
+    area = np.bincount(labels, weights=topo.face_areas, minlength=k)
+    weak = norm <= 1e-9 * np.maximum(area, 1e-300)
+    if weak.any():
+        order = np.lexsort((-topo.face_areas, labels))  # per label, largest face first
+        first = order[np.searchsorted(labels[order], np.flatnonzero(weak))]
+        S[weak] = topo.face_normals[first]
+        norm[weak] = 1.0
+    return S / norm[:, None]
+
+
+def face_errors(topo: Topology, labels, proxies) -> np.ndarray:
+    """(m,) L2,1 error ``A_f |n_f - N_label|^2`` of each face against its own proxy."""
+    d = topo.face_normals - proxies[labels]
+    return topo.face_areas * np.einsum("ij,ij->i", d, d)
+
+
+def region_energies(topo: Topology, labels, proxies) -> np.ndarray:
+    """(k,) L2,1 energy of each region against its proxy."""
+    return np.bincount(labels, weights=face_errors(topo, labels, proxies), minlength=len(proxies))
+
+
+def energy(topo: Topology, labels, proxies=None) -> float:
+    """Total L2,1 energy of a partition (proxies refitted when not given)."""
+    labels = np.asarray(labels, dtype=np.int64)
+    if proxies is None:
+        proxies = fit_proxies(topo, labels)
+    return float(face_errors(topo, labels, proxies).sum())
+
+
+@njit(cache=True)
+def _group_argmax(labels, values, k):
+    """(k,) index of the largest value inside each label (ties: lowest index); one pass instead
+    of a sort."""
+    best = np.full(k, -np.inf)
+    arg = np.full(k, -1, np.int64)
+    for f in range(labels.shape[0]):
+        if values[f] > best[labels[f]]:
+            best[labels[f]] = values[f]
+            arg[labels[f]] = f
+    return arg
+
+
+def patch_components(topo: Topology, labels) -> tuple[int, np.ndarray]:
+    """Connected pieces of the patches: faces joined across edges whose two faces share a label.
+
+    Returns
+    -------
+    n : number of pieces
+    comp : (m,) int piece id of each face
+    """
+    fa = topo.face_adjacency
+    same = fa[labels[fa[:, 0]] == labels[fa[:, 1]]]
+    m = len(labels)
+    G = sp.coo_matrix((np.ones(len(same)), (same[:, 0], same[:, 1])), shape=(m, m))
+    return connected_components(G, directed=False)
+
+
+def is_connected(topo: Topology, labels) -> bool:
+    """True when every patch is a single edge-connected piece."""
+    n, _ = patch_components(topo, labels)
+    return n == int(np.asarray(labels).max()) + 1
+
+
+def patch_adjacency(topo: Topology, labels) -> np.ndarray:
+    """(p, 3) int64 rows ``(a, b, n_edges)`` with ``a < b`` for every pair of adjacent patches."""
+    fa = topo.face_adjacency
+    la, lb = labels[fa[:, 0]], labels[fa[:, 1]]
+    diff = la != lb
+    pairs = np.sort(np.stack([la[diff], lb[diff]], axis=1), axis=1)
+    if len(pairs) == 0:
+        return np.empty((0, 3), dtype=np.int64)
+    uniq, counts = np.unique(pairs, axis=0, return_counts=True)
+    return np.column_stack([uniq, counts]).astype(np.int64)
+
+
+def enforce_connectivity(topo: Topology, labels, fragment_frac: float = 0.25) -> np.ndarray:
+    """Make every patch edge-connected.
+
+    The largest-area piece of a patch keeps it; another piece smaller than ``fragment_frac`` of
+    the patch's area goes to the adjacent piece it shares most edges with (so the receiver stays
+    connected), a larger one becomes a patch of its own.
+
+    Parameters
+    ----------
+    labels : (m,) int
+
+    Returns
+    -------
+    (m,) int64 compact labels
+    """
+    labels = compact(labels)
+    n, comp = patch_components(topo, labels)
+    if n == labels.max() + 1:
+        return labels
+    area = np.bincount(comp, weights=topo.face_areas, minlength=n)
+    comp_label = np.empty(n, dtype=np.int64)
+    comp_label[comp] = labels
+    patch_area = np.bincount(labels, weights=topo.face_areas)
+    main = _group_argmax(comp_label, area, int(labels.max()) + 1)
+    small = area < fragment_frac * patch_area[comp_label]
+    small[main] = False
+    # piece adjacency with shared-edge counts; absorb smallest fragments first (deterministic)
+    adj = patch_adjacency(topo, comp)
+    root = np.arange(n)
+
+    def find(c):
+        while root[c] != c:
+            root[c] = root[root[c]]
+            c = root[c]
+        return c
+
+    for c in np.flatnonzero(small)[np.argsort(area[small], kind="stable")]:
+        rows = adj[(adj[:, 0] == c) | (adj[:, 1] == c)]
+        if len(rows) == 0:
+            continue  # a whole mesh component: keep it as a patch
+        other = np.where(rows[:, 0] == c, rows[:, 1], rows[:, 0])
+        best = other[np.lexsort((other, -rows[:, 2]))[0]]
+        root[c] = find(best)
+    roots = np.array([find(c) for c in range(n)])
+    return compact(roots[comp])
+
+
+# --------------------------------------------------------------------------------------------
+# flooding (numba: a binary heap cannot be vectorised)
+
+
+@njit(cache=True, inline="always")
+def _push(keys, pay, size, key, item):
+    """Sift ``(key, item)`` up a binary min-heap of ``size`` entries; returns the new size."""
+    pos = size
+    while pos > 0:
+        par = (pos - 1) >> 1
+        if keys[par] <= key:
+            break
+        keys[pos] = keys[par]
+        pay[pos] = pay[par]
+        pos = par
+    keys[pos] = key
+    pay[pos] = item
+    return size + 1
+
+
+@njit(cache=True, inline="always")
+def _pop(keys, pay, size):
+    """Remove the root of the heap; returns its item and the new size."""
+    top = pay[0]
+    size -= 1
+    key, item = keys[size], pay[size]
+    pos = 0
+    while True:
+        ch = 2 * pos + 1
+        if ch >= size:
+            break
+        if ch + 1 < size and keys[ch + 1] < keys[ch]:
+            ch += 1
+        if keys[ch] >= key:
+            break
+        keys[pos] = keys[ch]
+        pay[pos] = pay[ch]
+        pos = ch
+    keys[pos] = key
+    pay[pos] = item
+    return top, size
+
+
+@njit(cache=True)
+def _flood(seeds, proxies, normals, areas, nbr, out):
+    """Grow regions from ``seeds`` in order of the face's own error against the proxy (not an
+    accumulated cost; DESIGN §5.1). ``out`` (m,) must be -1; on return every face reachable from a
+    seed holds its proxy index."""
+    k = seeds.shape[0]
+    cap = 3 * out.shape[0] + k + 1
+    keys = np.empty(cap)
+    pay = np.empty(cap, np.int64)  # face * k + proxy
+    # smallest key already queued per face: a larger one can never win, so it is not pushed
+    pend = np.full(out.shape[0], np.inf)
+    size = 0
+    for i in range(k):
+        out[seeds[i]] = i
+        size = _push(keys, pay, size, -1.0, seeds[i] * k + i)  # expands the seed first
+    while size > 0:
+        item, size = _pop(keys, pay, size)
+        g, lab = item // k, item % k
+        if out[g] == -1:
+            out[g] = lab
+        elif out[g] != lab or pend[g] == -2.0:
+            continue
+        pend[g] = -2.0  # expanded
+        for j in range(3):
+            h = nbr[g, j]
+            if h >= 0 and out[h] == -1:
+                e = 0.0
+                for c in range(3):
+                    d = normals[h, c] - proxies[lab, c]
+                    e += d * d
+                key = areas[h] * e
+                if key < pend[h]:
+                    pend[h] = key
+                    size = _push(keys, pay, size, key, h * k + lab)
+    return out
+
+
+@njit(cache=True)
+def _best_faces(labels, normals, areas, proxies):
+    """Per proxy, the face labelled with it that has the smallest error against it (ties: lowest
+    id); one pass instead of a sort."""
+    k = proxies.shape[0]
+    best = np.full(k, np.inf)
+    arg = np.full(k, -1, np.int64)
+    for f in range(labels.shape[0]):
+        l = labels[f]
+        e = 0.0
+        for c in range(3):
+            d = normals[f, c] - proxies[l, c]
+            e += d * d
+        e *= areas[f]
+        if e < best[l]:
+            best[l] = e
+            arg[l] = f
+    return arg
+
+
+def flood(topo: Topology, seeds, proxies) -> np.ndarray:
+    """Assign faces to proxies by priority-queue flooding from one seed face per proxy.
+
+    Parameters
+    ----------
+    topo : Topology, or any object with ``face_normals``, ``face_areas``, ``face_neighbors``
+        (e.g. :func:`restrict`)
+    seeds : (k,) int distinct face ids
+    proxies : (k, 3) unit normals
+
+    Returns
+    -------
+    (m,) int64 proxy index per face; -1 for faces no seed reaches (a component without a seed).
+    """
+    out = np.full(len(topo.face_areas), -1, dtype=np.int64)
+    return _flood(np.asarray(seeds, dtype=np.int64), np.ascontiguousarray(proxies, dtype=np.float64),
+                  np.ascontiguousarray(topo.face_normals), np.ascontiguousarray(topo.face_areas),
+                  np.ascontiguousarray(topo.face_neighbors), out)
+
+
+@dataclass
+class Faces:
+    """The per-face arrays VSA needs: a whole :class:`Topology` or a face subset of it."""
+
+    face_normals: np.ndarray
+    face_areas: np.ndarray
+    face_neighbors: np.ndarray
+
+
+def restrict(topo: Topology, idx, scratch=None) -> Faces:
+    """The faces ``idx`` (sorted ids) as a mesh of their own: neighbours renumbered, -1 outside.
+
+    ``scratch``: optional (m,) int64 array of -1 (returned as it came), which makes the cost
+    O(len(idx)) instead of O(m) when many subsets are cut from one mesh.
+    """
+    idx = np.asarray(idx, dtype=np.int64)
+    nb = topo.face_neighbors[idx]
+    if scratch is None:
+        scratch = np.full(len(topo.face_areas) + 1, -1, dtype=np.int64)
+    scratch[idx] = np.arange(len(idx))
+    local = scratch[nb]  # nb = -1 reads the last entry, which is never set
+    scratch[idx] = -1
+    return Faces(topo.face_normals[idx], topo.face_areas[idx], local)
+
+
+# --------------------------------------------------------------------------------------------
+# Lloyd iterations
+
+
+def lloyd_step(topo: Topology, labels, proxies):
+    """One Lloyd iteration: seed every proxy at its best face inside its current region, flood,
+    refit.
+
+    Seeding at the best face (not at a random one) keeps each region's best face where it was, so
+    a step rarely raises the energy; :func:`lloyd` rejects the steps that still do.
+
+    Parameters
+    ----------
+    topo : Topology or :class:`Faces`
+    labels : (m,) int64, 0..k-1 for the k ``proxies``
+    proxies : (k, 3)
+
+    Returns
+    -------
+    labels : (m,) int64, proxies : (k, 3) refitted, energy : float
+    """
+    k = len(proxies)
+    seeds = _best_faces(labels, topo.face_normals, topo.face_areas, np.ascontiguousarray(proxies))
+    new = flood(topo, seeds, proxies)
+    P = fit_proxies(topo, new, k)
+    return new, P, float(face_errors(topo, new, P).sum())
+
+
+def lloyd(topo: Topology, labels, proxies, max_iter=30, tol=1e-4):
+    """Iterate :func:`lloyd_step` to convergence, never accepting an energy increase.
+
+    Stops when the relative energy drop is below ``tol``, after ``max_iter`` iterations, or at the
+    first iteration that would raise the energy (which is then discarded).
+
+    Parameters
+    ----------
+    topo : Topology or :class:`Faces`
+    labels : (m,) int64 current partition 0..k-1
+    proxies : (k, 3) proxies fitted to ``labels``
+
+    Returns
+    -------
+    labels, proxies, history : list of the energies (first entry: the input partition's)
+    """
+    e = float(face_errors(topo, labels, proxies).sum())
+    history = [e]
+    for _ in range(max_iter):
+        new, P, e_new = lloyd_step(topo, labels, proxies)
+        if e_new > e:
+            break
+        labels, proxies = new, P
+        history.append(e_new)
+        if e <= 0 or (e - e_new) <= tol * e:
+            break
+        e = e_new
+    return labels, proxies, history
+
+
+# --------------------------------------------------------------------------------------------
+# seeding and partition operations
+
+
+def _start(topo: Topology, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """Flood from seed faces with their own normals as proxies, then refit."""
+    seeds = np.asarray(seeds, dtype=np.int64)
+    labels = flood(topo, seeds, topo.face_normals[seeds])
+    if (labels < 0).any():
+        raise ValueError("a mesh component has no seed face")
+    return labels, fit_proxies(topo, labels, len(seeds))
+
+
+def _component_seeds(topo: Topology) -> np.ndarray:
+    """The first face of every connected component of the mesh."""
+    comp = topo.face_components
+    return np.unique(comp, return_index=True)[1]
+
+
+def insert_proxies(topo: Topology, labels, proxies, n_new: int):
+    """Add ``n_new`` proxies, each at the worst face of one of the worst regions (CGAL's
+    "furthest" insertion), flood and refit (a new proxy starts as its seed's normal).
+
+    Regions are ranked by energy and get at most one new proxy per flood; more new proxies than
+    eligible regions take several rounds.
+
+    Returns
+    -------
+    labels, proxies (k + n_new, 3)
+    """
+    if n_new > len(labels) - len(proxies):
+        raise ValueError(f"cannot insert {n_new} proxies into {len(labels)} faces")
+    while n_new > 0:
+        k = len(proxies)
+        P = np.ascontiguousarray(proxies)
+        seeds = _best_faces(labels, topo.face_normals, topo.face_areas, P)
+        E = region_energies(topo, labels, P)
+        # "worst" = farthest from the region's best face (its seed): the same face as CGAL's worst
+        # against the proxy, except when the proxy sits between equally good clusters (e.g. two
+        # cube sides), where all errors tie and the worst-against-proxy face could be the seed's
+        # neighbour
+        d = topo.face_normals - topo.face_normals[seeds][labels]
+        far = topo.face_areas * np.einsum("ij,ij->i", d, d)
+        far[seeds] = -1.0
+        worst = _group_argmax(labels, far, k)
+        eligible = np.flatnonzero(far[worst] >= 0)  # regions with a face besides their seed
+        take = eligible[np.argsort(-E[eligible], kind="stable")][:n_new]
+        all_seeds = np.r_[seeds, worst[take]]
+        P = np.vstack([P, topo.face_normals[worst[take]]])
+        labels = flood(topo, all_seeds, P)
+        proxies = fit_proxies(topo, labels, len(all_seeds))
+        n_new -= len(take)
+    return labels, proxies
+
+
+def merge(topo: Topology, labels, i: int, j: int):
+    """Merge region ``j`` into region ``i`` (they should be adjacent to stay connected).
+
+    Returns
+    -------
+    labels (compact), proxies
+    """
+    labels = np.where(labels == j, i, labels)
+    labels = compact(labels)
+    return labels, fit_proxies(topo, labels)
+
+
+def merge_costs(topo: Topology, labels) -> np.ndarray:
+    """Energy increase of merging each pair of adjacent regions (best proxies before and after).
+
+    Returns
+    -------
+    (p, 3) float: rows ``(a, b, cost)``, ``cost = 2 (|S_a| + |S_b| - |S_a + S_b|)``
+    """
+    k = int(labels.max()) + 1
+    w = topo.face_normals * topo.face_areas[:, None]
+    S = np.stack([np.bincount(labels, weights=w[:, c], minlength=k) for c in range(3)], axis=1)
+    adj = patch_adjacency(topo, labels)
+    if len(adj) == 0:
+        return np.empty((0, 3))
+    a, b = adj[:, 0], adj[:, 1]
+    n = np.linalg.norm(S, axis=1)
+    cost = 2.0 * (n[a] + n[b] - np.linalg.norm(S[a] + S[b], axis=1))
+    return np.column_stack([a, b, cost])
+
+
+def split(topo: Topology, labels, r: int, max_iter: int = 10):
+    """Split region ``r`` in two with a 2-proxy VSA restricted to it.
+
+    Returns
+    -------
+    labels (compact), proxies; unchanged when the region has a single face.
+    """
+    out = compact(split_labels(topo, labels, r, max_iter))
+    return out, fit_proxies(topo, out)
+
+
+def split_labels(topo: Topology, labels, r: int, max_iter: int = 10, scratch=None) -> np.ndarray:
+    """:func:`split` without renumbering: the second half gets label ``labels.max() + 1``.
+    ``scratch`` as in :func:`restrict`.
+
+    Seeds: the region's best and worst faces against its proxy. Both halves are connected (they
+    are flooded from one seed each inside the connected region).
+    """
+    idx = np.flatnonzero(labels == r)
+    if len(idx) < 2:
+        return labels.copy()
+    sub = restrict(topo, idx, scratch)  # flooding the region alone costs O(|region|), not O(m)
+    zero = np.zeros(len(idx), dtype=np.int64)
+    err = face_errors(sub, zero, fit_proxies(sub, zero, 1))
+    a, b = int(np.argmin(err)), int(np.argmax(err))
+    if a == b:
+        b = 1 - a
+    seeds = np.array([a, b])
+    lab = flood(sub, seeds, sub.face_normals[seeds])
+    if (lab < 0).any():
+        raise ValueError(f"split: patch {r} is not edge-connected")
+    lab, _, _ = lloyd(sub, lab, fit_proxies(sub, lab, 2), max_iter=max_iter, tol=1e-4)
+    out = labels.copy()
+    out[idx] = np.where(lab == 0, r, labels.max() + 1)
+    return out
+
+
+def teleport(topo: Topology, labels, proxies, max_iter=30, tol=1e-4):
+    """One teleport: merge the adjacent pair whose merge costs least and move that proxy to the
+    worst face of the worst region, then relax. Kept only when the final energy is lower.
+
+    Returns
+    -------
+    labels, proxies, accepted : bool
+    """
+    k = len(proxies)
+    costs = merge_costs(topo, labels)
+    if k < 2 or len(costs) == 0:
+        return labels, proxies, False
+    E = region_energies(topo, labels, proxies)
+    best = np.lexsort((costs[:, 1], costs[:, 0], costs[:, 2]))[0]
+    a, b, c = int(costs[best, 0]), int(costs[best, 1]), costs[best, 2]
+    # CGAL's test: worthwhile only if merging costs less than half the worst region's error
+    if c >= 0.5 * E.max():
+        return labels, proxies, False
+    e0 = float(E.sum())
+    lab, P = merge(topo, labels, a, b)
+    lab, P = insert_proxies(topo, lab, P, 1)
+    lab, P, hist = lloyd(topo, lab, P, max_iter=max_iter, tol=tol)
+    if hist[-1] < e0:
+        lab, P = compact_with_proxies(lab, P)
+        return lab, P, True
+    return labels, proxies, False
+
+
+def compact_with_proxies(labels, proxies):
+    """Renumber labels by first face and reorder the proxies to match."""
+    labels = np.asarray(labels, dtype=np.int64)
+    new = compact(labels)
+    P = np.empty_like(proxies[: new.max() + 1])
+    P[new] = proxies[labels]
+    return new, P
+
+
+def seed_partition(topo: Topology, k: int, params: VSAParams):
+    """An initial partition with ``k`` proxies (at least one per mesh component).
+
+    Returns
+    -------
+    labels, proxies
+    """
+    m = len(topo.F)
+    base = _component_seeds(topo)
+    if k > m:
+        raise ValueError(f"{k} proxies asked for a mesh of {m} faces")
+    k = max(k, len(base))
+    if params.seeding == "random":
+        rng = np.random.default_rng(params.seed)
+        comp = topo.face_components
+        # one random face per component, then random distinct faces
+        perm = rng.permutation(m)
+        first = perm[np.unique(comp[perm], return_index=True)[1]]
+        rest = perm[~np.isin(perm, first)][: k - len(first)]
+        return _start(topo, np.r_[first, rest])
+    labels, P = _start(topo, base)
+    while len(P) < k:
+        n_new = 1 if params.seeding == "incremental" else min(len(P), k - len(P))
+        labels, P = insert_proxies(topo, labels, P, n_new)
+        labels, P, _ = lloyd(topo, labels, P, max_iter=params.n_relax, tol=params.tol)
+    return labels, P
+
+
+def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=None):
+    """Plain VSA with ``k`` proxies: seeding (or a warm start), Lloyd, teleports.
+
+    Parameters
+    ----------
+    k : number of proxies (raised to the number of mesh components if smaller)
+    init_labels : optional (m,) int warm start; proxies are inserted into the worst regions or
+        the cheapest adjacent pairs merged until there are ``k``
+
+    Returns
+    -------
+    labels (compact), proxies (k, 3), history (non-increasing energies)
+    """
+    params = params or VSAParams()
+    if init_labels is None:
+        labels, P = seed_partition(topo, k, params)
+    else:
+        labels = np.asarray(init_labels, dtype=np.int64)
+        if labels.shape != (len(topo.F),):
+            raise ValueError(f"init_labels must have shape ({len(topo.F)},), got {labels.shape}")
+        labels = enforce_connectivity(topo, labels, params.fragment_frac)
+        P = fit_proxies(topo, labels)
+        while len(P) > max(k, len(_component_seeds(topo))):
+            c = merge_costs(topo, labels)
+            if len(c) == 0:
+                break
+            a, b = c[np.argmin(c[:, 2]), :2].astype(int)
+            labels, P = merge(topo, labels, a, b)
+        if len(P) < k:
+            labels, P = insert_proxies(topo, labels, P, k - len(P))
+    labels, P, history = lloyd(topo, labels, P, params.max_iter, params.tol)
+    for _ in range(params.max_teleports):
+        labels, P, ok = teleport(topo, labels, P, params.max_iter, params.tol)
+        if not ok:
+            break
+        history.append(energy(topo, labels, P))
+    labels, P = compact_with_proxies(labels, P)
+    return labels, P, history
+
+
+# --------------------------------------------------------------------------------------------
+# entry point
+
+
+def partition(topo: Topology, n_patches: int | None = None, params: VSAParams | None = None,
+              objective=None, init_labels=None) -> Partition:
+    """SWFG's patch generation (§3.3.1): VSA, then coplanar merge, alpha separation and boundary
+    relabelling (:func:`swfg.patches.postprocess`); with ``n_patches=None`` the patch-count search
+    of Fig. 6 picks the number of proxies.
+
+    Parameters
+    ----------
+    topo : Topology of a validated mesh
+    n_patches : number of VSA proxies, or None to search n = n0, n0+step, ...
+    params : VSAParams
+    objective : callable ``objective(labels) -> float`` (lower is better) scoring a post-processed
+        partition during the search (the pipeline passes the reconstruction Hausdorff distance);
+        default: its L2,1 energy (the raw VSA energy would not do: it keeps falling by ~2 step/n
+        per step, so it never looks stable before n_max)
+    init_labels : (m,) warm start for the first VSA run
+
+    Returns
+    -------
+    Partition
+    """
+    from .patches import postprocess
+
+    params = params or VSAParams()
+    if n_patches is not None:
+        raw, P, hist = vsa(topo, int(n_patches), params, init_labels)
+        labels = postprocess(topo, raw, params)
+        curve, n_used = [], int(n_patches)
+    else:
+        labels, hist, curve, n_used = _search(topo, params, objective, init_labels)
+    if params.smooth:
+        labels = smooth_boundaries(topo, labels)
+    labels = compact(labels)
+    return Partition(labels=labels, proxies=fit_proxies(topo, labels), energy_history=hist,
+                     n_patches=int(labels.max()) + 1, search_curve=curve, n_proxies=n_used)
+
+
+def _search(topo, params: VSAParams, objective, init_labels):
+    """Fig. 6: n = n0, n0+step, ..., warm-starting each n from the previous VSA partition."""
+    from .patches import postprocess
+
+    m = len(topo.F)
+    n_max = min(params.n_max, m)
+    curve, results = [], []
+    raw = init_labels
+    n = min(max(params.n0, len(_component_seeds(topo))), n_max)  # a tiny mesh still gets one n
+    stable = 0
+    while n <= n_max:
+        raw, P, hist = vsa(topo, n, params, raw)
+        labels = postprocess(topo, raw, params)
+        value = float(energy(topo, labels) if objective is None else objective(labels))
+        curve.append((n, value))
+        results.append((labels, hist, n))
+        if len(curve) > 1:
+            prev = curve[-2][1]
+            rel = abs(value - prev) / max(abs(prev), 1e-300)
+            stable = stable + 1 if rel < params.search_tol else 0
+            if stable >= params.patience:
+                break
+        n += params.step
+    if not results:
+        raise ValueError(f"nothing to search: n_max={n_max} is below the mesh's component count")
+    # the first n of the stable run; without one (n_max reached) the last n tried
+    pick = len(results) - 1 - stable if stable >= params.patience else len(results) - 1
+    labels, hist, n_used = results[pick]
+    return labels, hist, curve, n_used
+
+
+def smooth_boundaries(topo: Topology, labels) -> np.ndarray:
+    """Alg. 1 saw-tooth smoothing; see :func:`swfg.patches.smooth_boundaries` (re-exported here,
+    as the agreed interface names it in this module)."""
+    from .patches import smooth_boundaries as smooth
+
+    return smooth(topo, labels)

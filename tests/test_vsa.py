@@ -1,0 +1,314 @@
+"""VSA (swfg.vsa): analytic shapes with known partitions, invariants of every operation, search."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from swfg import vsa
+from swfg.mesh import Topology, validate
+
+# --------------------------------------------------------------------------------------------
+# analytic meshes
+
+
+def grid_cube(n=6, jitter=0.3, seed=0):
+    """Cube [-1, 1]^3, each side an n x n grid with in-plane jittered interior vertices and every
+    quad split along a random diagonal. Returns a Topology."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(-1.0, 1.0, n + 1)
+    h = t[1] - t[0]
+    Vs, Fs, off = [], [], 0
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            u, v = np.meshgrid(t, t, indexing="ij")
+            inner = (np.abs(u) < 1) & (np.abs(v) < 1)
+            u = u + inner * rng.uniform(-jitter, jitter, u.shape) * h
+            v = v + inner * rng.uniform(-jitter, jitter, v.shape) * h
+            P = np.zeros(((n + 1) ** 2, 3))
+            others = [a for a in range(3) if a != axis]
+            P[:, axis] = sign
+            P[:, others[0]], P[:, others[1]] = u.ravel(), v.ravel()
+            idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+            a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+            flip = rng.random(len(a)) < 0.5
+            T = np.vstack([np.where(flip[:, None], np.c_[a, b, d], np.c_[a, b, c]),
+                           np.where(flip[:, None], np.c_[b, c, d], np.c_[a, c, d])])
+            nrm = np.cross(P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 0]])[:, axis]
+            T[nrm * sign < 0] = T[nrm * sign < 0][:, ::-1]
+            Vs.append(P)
+            Fs.append(T + off)
+            off += len(P)
+    V, F, _ = validate(np.vstack(Vs), np.vstack(Fs), "grid_cube")
+    return Topology(V, F)
+
+
+def box(subdivisions=2):
+    m = trimesh.creation.box()
+    for _ in range(subdivisions):
+        m = m.subdivide()
+    V, F, _ = validate(m.vertices, m.faces, "box")
+    return Topology(V, F)
+
+
+def from_trimesh(m, name):
+    V, F, _ = validate(m.vertices, m.faces, name)
+    return Topology(V, F)
+
+
+def cube_side(topo):
+    """(m,) the cube side (0..5) of each face, from its normal."""
+    n = topo.face_normals
+    axis = np.argmax(np.abs(n), axis=1)
+    return 2 * axis + (n[np.arange(len(n)), axis] > 0)
+
+
+def assert_valid(topo, labels):
+    """Labels cover every face, are contiguous 0..k-1 and every patch is edge-connected."""
+    labels = np.asarray(labels)
+    assert labels.shape == (len(topo.F),)
+    assert labels.min() == 0
+    assert np.array_equal(np.unique(labels), np.arange(labels.max() + 1))
+    assert vsa.is_connected(topo, labels)
+
+
+def assert_cube_sides(topo, labels):
+    side = cube_side(topo)
+    assert labels.max() + 1 == 6
+    pairs = np.unique(np.c_[labels, side], axis=0)
+    assert len(pairs) == 6  # a bijection between labels and sides
+
+
+CUBES = {
+    "box12": lambda: from_trimesh(trimesh.creation.box(), "box12"),
+    "box_subdiv": lambda: box(3),
+    "jittered": lambda: grid_cube(6, 0.3, seed=1),
+    "jittered_fine": lambda: grid_cube(14, 0.35, seed=2),
+}
+
+
+# --------------------------------------------------------------------------------------------
+# acceptance: the cube, the cylinder
+
+
+@pytest.mark.parametrize("mesh", sorted(CUBES))
+@pytest.mark.parametrize("seeding,seed", [("hierarchical", 0), ("incremental", 0)]
+                         + [("random", s) for s in range(5)])
+def test_cube_six_faces_zero_error(mesh, seeding, seed):
+    topo = CUBES[mesh]()
+    params = vsa.VSAParams(seeding=seeding, seed=seed)
+    labels, P, hist = vsa.vsa(topo, 6, params)
+    assert_valid(topo, labels)
+    assert_cube_sides(topo, labels)
+    assert vsa.energy(topo, labels, P) < 1e-12
+    assert hist[-1] < 1e-12
+    # the whole SWFG partition keeps the six sides (nothing to merge, split or relabel)
+    part = vsa.partition(topo, 6, params)
+    assert_cube_sides(topo, part.labels)
+    assert part.n_patches == 6 and part.n_proxies == 6
+    assert np.allclose(np.abs(part.proxies).max(axis=1), 1.0)
+
+
+@pytest.mark.parametrize("seeding", vsa.SEEDINGS)
+def test_cylinder_caps_split_from_side(seeding):
+    topo = from_trimesh(trimesh.creation.cylinder(radius=0.5, height=1.0, sections=48), "cylinder")
+    nz = topo.face_normals[:, 2]
+    cap = np.where(nz > 0.99, 1, np.where(nz < -0.99, 2, 0))
+    assert (cap == 0).any() and (cap == 1).any() and (cap == 2).any()
+    for labels in (vsa.vsa(topo, 10, vsa.VSAParams(seeding=seeding))[0],
+                   vsa.partition(topo, 10, vsa.VSAParams(seeding=seeding)).labels):
+        assert_valid(topo, labels)
+        for c in (1, 2):
+            lab = np.unique(labels[cap == c])
+            assert len(lab) == 1  # each cap is one patch ...
+            assert not np.isin(labels[cap != c], lab).any()  # ... holding nothing else
+
+
+# --------------------------------------------------------------------------------------------
+# invariants
+
+
+MESHES = {
+    "icosphere": lambda: from_trimesh(trimesh.creation.icosphere(subdivisions=3), "icosphere"),
+    "annulus": lambda: from_trimesh(trimesh.creation.annulus(r_min=0.3, r_max=1.0, height=0.4, sections=40),
+                                    "annulus"),
+    "capsule": lambda: from_trimesh(trimesh.creation.capsule(height=1.0, radius=0.4, count=[24, 24]), "capsule"),
+    "jittered": lambda: grid_cube(8, 0.35, seed=5),
+}
+
+
+@pytest.mark.parametrize("mesh", sorted(MESHES))
+@pytest.mark.parametrize("seeding,seed", [("hierarchical", 0), ("incremental", 0), ("random", 0), ("random", 7)])
+def test_energy_never_increases(mesh, seeding, seed):
+    topo = MESHES[mesh]()
+    labels, P, hist = vsa.vsa(topo, 12, vsa.VSAParams(seeding=seeding, seed=seed, tol=0.0))
+    assert len(hist) >= 2
+    assert np.all(np.diff(hist) <= 0)
+    assert hist[-1] == pytest.approx(vsa.energy(topo, labels, P), rel=1e-9, abs=1e-15)
+    # plain Lloyd from a random start (the flood alone is not monotone: lloyd must guard it)
+    lab, P0 = vsa.seed_partition(topo, 12, vsa.VSAParams(seeding="random", seed=seed))
+    _, _, h2 = vsa.lloyd(topo, lab, P0, max_iter=50, tol=0.0)
+    assert np.all(np.diff(h2) <= 0)
+
+
+@pytest.mark.parametrize("mesh", sorted(MESHES))
+def test_every_operation_keeps_patches_connected(mesh):
+    topo = MESHES[mesh]()
+    params = vsa.VSAParams(seeding="random", seed=3)
+    labels, P = vsa.seed_partition(topo, 8, params)
+    assert_valid(topo, labels)
+    for _ in range(5):
+        labels, P, _ = vsa.lloyd_step(topo, labels, P)
+        assert_valid(topo, labels)
+    labels, P = vsa.insert_proxies(topo, labels, P, 4)
+    assert_valid(topo, labels)
+    assert len(P) == 12
+    labels, P, _ = vsa.teleport(topo, labels, P)
+    assert_valid(topo, labels)
+    labels, P = vsa.split(topo, labels, int(np.argmax(np.bincount(labels))))
+    assert_valid(topo, labels)
+    assert len(P) == 13
+    a, b, _ = vsa.merge_costs(topo, labels)[0]
+    labels, P = vsa.merge(topo, labels, int(a), int(b))
+    assert_valid(topo, labels)
+    assert len(P) == 12
+    part = vsa.partition(topo, 12, params)
+    assert_valid(topo, part.labels)
+    assert len(part.proxies) == part.n_patches
+
+
+def test_same_seed_same_labels():
+    topo = MESHES["capsule"]()
+    for seeding in vsa.SEEDINGS:
+        p = vsa.VSAParams(seeding=seeding, seed=11)
+        a, b = vsa.partition(topo, 9, p), vsa.partition(topo, 9, p)
+        assert np.array_equal(a.labels, b.labels)
+        assert a.energy_history == b.energy_history
+    r = [vsa.vsa(topo, 9, vsa.VSAParams(seeding="random", seed=s, max_teleports=0, max_iter=1))[0]
+         for s in (1, 2)]
+    assert not np.array_equal(r[0], r[1])  # the seed matters
+
+
+def test_labels_ordered_by_first_face():
+    topo = MESHES["icosphere"]()
+    labels = vsa.partition(topo, 10).labels
+    first = np.unique(labels, return_index=True)[1]
+    assert np.all(np.diff(first) > 0)
+    assert labels[0] == 0
+
+
+def test_fit_proxies_is_area_weighted_mean_and_energy_formula():
+    topo = MESHES["annulus"]()
+    labels, P = vsa.seed_partition(topo, 7, vsa.VSAParams())
+    w = topo.face_normals * topo.face_areas[:, None]
+    for r in range(7):
+        s = w[labels == r].sum(axis=0)
+        assert np.allclose(P[r], s / np.linalg.norm(s))
+        # E_R = 2 (A_R - |S_R|) for the fitted proxy
+        e = vsa.region_energies(topo, labels, P)[r]
+        assert e == pytest.approx(2 * (topo.face_areas[labels == r].sum() - np.linalg.norm(s)), abs=1e-12)
+
+
+def test_one_proxy_on_closed_surface_is_a_unit_vector():
+    topo = box(1)
+    P = vsa.fit_proxies(topo, np.zeros(len(topo.F), dtype=np.int64))
+    assert np.linalg.norm(P[0]) == pytest.approx(1.0)
+
+
+def test_several_components_each_get_a_proxy():
+    a = trimesh.creation.box()
+    b = trimesh.creation.box()
+    b.apply_translation([3, 0, 0])
+    topo = from_trimesh(trimesh.util.concatenate([a, b]), "two_boxes")
+    labels, P, _ = vsa.vsa(topo, 12)
+    assert_valid(topo, labels)
+    assert vsa.energy(topo, labels, P) < 1e-12
+    labels, _, _ = vsa.vsa(topo, 1)  # fewer proxies than components: one per component
+    assert labels.max() + 1 == 2
+    assert np.array_equal(labels, topo.face_components)
+
+
+def test_enforce_connectivity_splits_or_hands_over_fragments():
+    topo = box(3)
+    side = cube_side(topo)
+    # opposite sides share a label: a disconnected patch of two equal pieces -> two patches
+    labels = np.where(side == 1, 0, side)
+    out = vsa.enforce_connectivity(topo, labels)
+    assert_valid(topo, out)
+    assert_cube_sides(topo, out)
+    # a stray face inside side 5 labelled as side 0: a small fragment, handed back to side 5
+    inner = (side[topo.face_neighbors] == side[:, None]).all(axis=1)
+    stray = np.flatnonzero(inner & (side == 5))[0]
+    labels = side.copy()
+    labels[stray] = 0
+    out = vsa.enforce_connectivity(topo, labels)
+    assert_valid(topo, out)
+    assert_cube_sides(topo, out)
+
+
+def test_warm_start_and_bad_input():
+    topo = MESHES["icosphere"]()
+    p8 = vsa.partition(topo, 8)
+    warm = vsa.vsa(topo, 14, init_labels=p8.labels)[0]
+    assert_valid(topo, warm)
+    assert warm.max() + 1 == 14
+    fewer = vsa.vsa(topo, 4, init_labels=p8.labels)[0]
+    assert fewer.max() + 1 == 4
+    with pytest.raises(ValueError, match="shape"):
+        vsa.partition(topo, 8, init_labels=np.zeros(3, dtype=int))
+    with pytest.raises(ValueError, match="proxies"):
+        vsa.partition(topo, len(topo.F) + 1)
+    with pytest.raises(ValueError, match="seeding"):
+        vsa.VSAParams(seeding="nope")
+
+
+# --------------------------------------------------------------------------------------------
+# patch-count search (Fig. 6)
+
+
+def test_search_stops_when_objective_is_stable():
+    topo = MESHES["capsule"]()
+    values = iter([10.0, 5.0, 3.0, 2.99, 2.985, 1.0, 1.0])
+    calls = []
+
+    def objective(labels):
+        assert_valid(topo, labels)
+        calls.append(labels.max() + 1)
+        return next(values)
+
+    params = vsa.VSAParams(n0=6, step=3, n_max=40, search_tol=0.02, patience=2)
+    part = vsa.partition(topo, None, params, objective=objective)
+    assert [n for n, _ in part.search_curve] == [6, 9, 12, 15, 18]
+    assert [v for _, v in part.search_curve] == [10.0, 5.0, 3.0, 2.99, 2.985]
+    assert part.n_proxies == 12  # the first n after which the objective is stable
+    assert_valid(topo, part.labels)
+    assert part.n_patches == part.labels.max() + 1
+
+
+def test_search_default_objective_and_n_max():
+    topo = MESHES["annulus"]()
+    params = vsa.VSAParams(n0=4, step=4, n_max=16, search_tol=1e-9, patience=1)
+    part = vsa.partition(topo, None, params)
+    ns = [n for n, _ in part.search_curve]
+    assert ns[0] == 4 and ns[-1] <= 16 and np.all(np.diff(ns) == 4)
+    assert part.n_proxies in ns
+    assert_valid(topo, part.labels)
+    # a mesh smaller than n0 still gets a partition (n clamped to the face count)
+    tiny = CUBES["box12"]()
+    part = vsa.partition(tiny, None, vsa.VSAParams(n0=20))
+    assert part.search_curve[0][0] == 12 and part.n_patches == 6  # coplanar pairs merged
+
+
+@pytest.mark.shared
+def test_real_cad_part(hexme_dir):
+    from swfg.mesh import load_mesh, normalize
+
+    V, F, _ = load_mesh(hexme_dir / "i01o_m1.step", 6000)
+    topo = Topology(normalize(V)[0], F)
+    part = vsa.partition(topo, 20, vsa.VSAParams(relabel=False))
+    assert_valid(topo, part.labels)
+    assert np.all(np.diff(part.energy_history) <= 0)
+    from swfg.patches import normal_variance, smooth_boundaries
+
+    assert normal_variance(topo, part.labels).max() <= 0.03
+    assert_valid(topo, smooth_boundaries(topo, part.labels))
