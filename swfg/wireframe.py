@@ -189,3 +189,47 @@ def write_obj(wf: Wireframe, V, path: str | os.PathLike) -> Path:
             lines.append("g sharp" if flag else "g smooth")
             lines += ["l " + " ".join(str(local[int(v)]) for v in c.vertices) for c in group]
     return atomic_write(path, "\n".join(lines) + "\n")
+
+
+def read_obj(path: str | os.PathLike):
+    """Read a ``*.wire.obj`` (or any OBJ's ``v`` / ``l`` lines).
+
+    trimesh's own OBJ loader drops ``l`` elements (it returns a PointCloud), so polylines are
+    parsed here. Negative (relative) indices are resolved as OBJ specifies.
+
+    Returns
+    -------
+    points : (n, 3) float64 the ``v`` positions
+    polylines : list of (k,) int64 0-based indices into ``points``, one per ``l`` line
+    groups : list of str, the ``g`` group of each polyline ("" when none)
+    """
+    pts, polys, groups, group = [], [], [], ""
+    with open(path, encoding="utf-8") as fh:
+        for lineno, line in enumerate(fh, 1):
+            tok = line.split()
+            if not tok or tok[0].startswith("#"):
+                continue
+            try:
+                if tok[0] == "v":
+                    pts.append([float(t) for t in tok[1:4]])
+                elif tok[0] == "g":
+                    group = " ".join(tok[1:])
+                elif tok[0] == "l":
+                    idx = np.array([int(t.split("/")[0]) for t in tok[1:]], dtype=np.int64)
+                    idx = np.where(idx < 0, len(pts) + idx, idx - 1)
+                    if len(idx) < 2 or idx.min() < 0 or idx.max() >= len(pts):
+                        raise ValueError("polyline needs >= 2 valid vertex indices")
+                    polys.append(idx)
+                    groups.append(group)
+            except ValueError as exc:
+                raise ValueError(f"{path}:{lineno}: bad OBJ line {line.strip()!r} ({exc})") from None
+    return np.asarray(pts, dtype=np.float64).reshape(-1, 3), polys, groups
+
+
+def obj_path(path: str | os.PathLike):
+    """A wireframe OBJ as a ``trimesh.path.Path3D`` (one Line entity per ``l`` polyline)."""
+    import trimesh
+    from trimesh.path.entities import Line
+
+    points, polys, _ = read_obj(path)
+    return trimesh.path.Path3D(entities=[Line(p) for p in polys], vertices=points, process=False)
