@@ -13,14 +13,7 @@ from bench.common import best_of, cad_mesh
 
 
 def best_cpu(fn, repeat: int = 5) -> float:
-    """Best process CPU time (s) of ``repeat`` calls after one untimed call."""
-    fn()
-    best = float("inf")
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        best = min(best, time.process_time() - t)
-    return best
+    return best_of(fn, repeat, clock=time.process_time)
 
 
 def _stages(V, F):

@@ -34,15 +34,16 @@ def cad_mesh(n_triangles: int = 50_000):
     return normalize(V)[0], F
 
 
-def best_of(fn, repeat: int = 5, warmup: int = 1) -> float:
-    """Best wall time (s) of ``repeat`` calls after ``warmup`` untimed calls."""
+def best_of(fn, repeat: int = 5, warmup: int = 1, clock=time.perf_counter) -> float:
+    """Best time (s) of ``repeat`` calls after ``warmup`` untimed calls; ``clock`` is wall time by
+    default, ``time.process_time`` for CPU time (steadier when the machine is loaded)."""
     for _ in range(warmup):
         fn()
     best = float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, clock() - t)
     return best
 
 
