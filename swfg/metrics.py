@@ -1,0 +1,258 @@
+"""Evaluation metrics (paper §3.3.1 Eq. 4–6, §4.2; DESIGN.md §7).
+
+* :func:`surface_distance` — Hausdorff ``H = max(h(A,B), h(B,A))`` (Eq. 4–6) and RMS between two
+  meshes, by point sampling + MeshLab's point-to-surface distance (``pymeshlab``
+  ``get_hausdorff_distance``).
+* :func:`curve_metrics` — precision / recall / F1 at distance thresholds and Chamfer distance of a
+  wireframe against ground-truth B-rep curves.
+* :func:`measure` — wall, CPU, CPU % and peak RSS of one call.
+"""
+from __future__ import annotations
+
+import resource
+import sys
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+# --------------------------------------------------------------------------------------------
+# surface distance
+
+
+def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
+    """Vertex + edge + face samples of a triangle mesh, MeshLab-style but seeded.
+
+    All vertices are taken; the rest of the budget is split evenly between points spread
+    uniformly along the (unique) edges by length and points spread uniformly over the faces by
+    area. Both are stratified (one jittered sample per equal slice of the total length / area),
+    which covers the surface more evenly than independent draws.
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    F : (m, 3) int
+    n_samples : total number of samples (at least ``n``; fewer is raised to ``n``)
+    seed : seed of the jitter
+
+    Returns
+    -------
+    P : (max(n_samples, n), 3) float64
+    """
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    rng = np.random.default_rng(seed)
+    rest = max(int(n_samples) - len(V), 0)
+    k_edge, k_face = rest // 2, rest - rest // 2
+
+    def stratified(weights, k):
+        # index of the item hit by each of k jittered, equally spaced positions along the weights
+        c = np.cumsum(weights)
+        pos = (np.arange(k) + rng.random(k)) * (c[-1] / k)
+        return np.minimum(np.searchsorted(c, pos, side="right"), len(c) - 1)
+
+    out = [V]
+    if k_edge:
+        e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        key = np.unique(e[:, 0] * len(V) + e[:, 1])  # 1-D unique: much faster than axis=0
+        E = np.stack([key // len(V), key % len(V)], axis=1)
+        i = stratified(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1), k_edge)
+        t = rng.random(k_edge)[:, None]
+        out.append(V[E[i, 0]] * (1 - t) + V[E[i, 1]] * t)
+    if k_face:
+        T = V[F]
+        area = 0.5 * np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
+        i = stratified(area, k_face)
+        r1, r2 = np.sqrt(rng.random(k_face))[:, None], rng.random(k_face)[:, None]
+        out.append(T[i, 0] * (1 - r1) + T[i, 1] * (r1 * (1 - r2)) + T[i, 2] * (r1 * r2))
+    return np.concatenate(out)
+
+
+def _one_side(P, V, F, maxdist):
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(P)))
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(V, dtype=np.float64),
+                               face_matrix=np.ascontiguousarray(F, dtype=np.int32)))
+    # samplenum >= the cloud's vertex count makes MeshLab take every vertex (no random subset),
+    # so the result depends only on our seeded samples.
+    r = ms.get_hausdorff_distance(sampledmesh=0, targetmesh=1, savesample=False, samplevert=True,
+                                  sampleedge=False, samplefauxedge=False, sampleface=False,
+                                  samplenum=len(P), maxdist=pymeshlab.PureValue(maxdist))
+    if int(r["n_samples"]) != len(P):
+        raise RuntimeError(f"pymeshlab measured {r['n_samples']} of {len(P)} samples "
+                           f"(maxdist {maxdist} clipped some)")
+    return float(r["max"]), float(r["mean"]), float(r["RMS"]), int(r["n_samples"])
+
+
+def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0) -> dict:
+    """Symmetric Hausdorff distance and RMS between meshes A and B (Eq. 4–6).
+
+    Each direction samples one mesh (:func:`sample_surface`: vertices + edges + faces,
+    ``samples_per_face × max(m_a, m_b)`` samples in total) and measures every sample's distance
+    to the other mesh's surface with MeshLab (``get_hausdorff_distance`` on the sample cloud,
+    ``maxdist`` = 2 × the diagonal of both meshes' joint bounding box, so nothing is clipped).
+
+    Sampling is ours and seeded, not MeshLab's: MeshLab's own sampler draws from one
+    process-global generator with no seed parameter, so its result depends on how many
+    samplings ran before in the process (verified with pymeshlab 2025.7).
+
+    Precision: MeshLab's point-to-face distance has a floor of a few 1e-8 (relative to the
+    coordinates' scale) at rare samples — a mesh against itself gave 2.7e-8 at one of 51,200
+    samples on the unit sphere — so ``H < 1e-7`` is "equal" in practice.
+
+    Parameters
+    ----------
+    Va, Vb : (n, 3) float
+    Fa, Fb : (m, 3) int
+    samples_per_face : samples per direction per face of the larger mesh
+    seed : sampling seed (direction A→B uses ``seed``, B→A ``seed + 1``)
+
+    Returns
+    -------
+    dict with ``hausdorff`` (max of both directions), ``rms`` (pooled over both directions'
+    samples: sqrt of the sample-weighted mean of squared distances), ``mean`` (pooled),
+    one-sided ``h_ab, h_ba, rms_ab, rms_ba, mean_ab, mean_ba``, ``n_samples_ab, n_samples_ba``;
+    ``ab`` means samples on A measured to B. Distances are in the meshes' units.
+    """
+    Va, Vb = np.asarray(Va, dtype=np.float64), np.asarray(Vb, dtype=np.float64)
+    n_target = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
+    both = np.concatenate([Va, Vb])
+    maxdist = 2.0 * float(np.linalg.norm(np.ptp(both, axis=0))) + 1e-12
+    h_ab, mean_ab, rms_ab, n_ab = _one_side(sample_surface(Va, Fa, n_target, seed), Vb, Fb, maxdist)
+    h_ba, mean_ba, rms_ba, n_ba = _one_side(sample_surface(Vb, Fb, n_target, seed + 1), Va, Fa, maxdist)
+    N = n_ab + n_ba
+    return {"hausdorff": max(h_ab, h_ba),
+            "rms": float(np.sqrt((n_ab * rms_ab**2 + n_ba * rms_ba**2) / N)),
+            "mean": (n_ab * mean_ab + n_ba * mean_ba) / N,
+            "h_ab": h_ab, "h_ba": h_ba, "rms_ab": rms_ab, "rms_ba": rms_ba,
+            "mean_ab": mean_ab, "mean_ba": mean_ba, "n_samples_ab": n_ab, "n_samples_ba": n_ba,
+            "samples_per_face": samples_per_face, "seed": seed}
+
+
+# --------------------------------------------------------------------------------------------
+# ground-truth curve metrics
+
+
+def sample_chains(V, chains, spacing: float = 0.005) -> np.ndarray:
+    """Points every ``spacing`` of arc length along vertex chains (both ends included).
+
+    Parameters
+    ----------
+    V : (n, 3) float
+    chains : list of (k,) int vertex chains (k ≥ 2 to contribute)
+    spacing : arc-length step
+
+    Returns
+    -------
+    (s, 3) float64 samples of all chains together
+    """
+    chains = [np.asarray(c, dtype=np.int64) for c in chains if len(c) >= 2]
+    if not chains:
+        return np.empty((0, 3))
+    V = np.asarray(V, dtype=np.float64)
+    a = np.concatenate([c[:-1] for c in chains])
+    b = np.concatenate([c[1:] for c in chains])
+    seg = np.linalg.norm(V[b] - V[a], axis=1)
+    n_seg = np.array([len(c) - 1 for c in chains])
+    cid = np.repeat(np.arange(len(chains)), n_seg)
+    cum_end = np.cumsum(seg)                       # global arc length at each segment's end
+    seg_first = np.r_[0, np.cumsum(n_seg)[:-1]]
+    start = cum_end[seg_first] - seg[seg_first]    # global arc length where each chain starts
+    length = np.bincount(cid, weights=seg, minlength=len(chains))
+    k = np.floor(length / spacing).astype(np.int64) + 1   # samples at 0, h, 2h, ... < L
+    k += (length - (k - 1) * spacing) > 1e-12 * max(spacing, 1.0)  # plus the far end
+    sc = np.repeat(np.arange(len(chains)), k)
+    j = np.arange(k.sum()) - np.repeat(np.cumsum(k) - k, k)
+    s_local = np.minimum(j * spacing, length[sc])
+    g = start[sc] + s_local
+    i = np.searchsorted(cum_end, g, side="left")
+    lo, hi = seg_first[sc], seg_first[sc] + n_seg[sc] - 1
+    i = np.clip(i, lo, hi)                         # stay inside the sample's own chain
+    t = np.clip(np.divide(g - (cum_end[i] - seg[i]), seg[i], out=np.zeros_like(g), where=seg[i] > 0), 0, 1)
+    return V[a[i]] * (1 - t[:, None]) + V[b[i]] * t[:, None]
+
+
+def _pr(pred: np.ndarray, gt: np.ndarray, taus) -> dict:
+    out = {"n_pred_samples": int(len(pred)), "n_gt_samples": int(len(gt))}
+    if len(gt) == 0:  # nothing to find: every score undefined
+        for tau in taus:
+            out.update({f"precision@{tau:g}": None, f"recall@{tau:g}": None, f"f1@{tau:g}": None})
+        out["chamfer"] = None
+        return out
+    if len(pred) == 0:  # nothing predicted: recall 0, precision undefined, F1 0 (its limit as R→0)
+        for tau in taus:
+            out.update({f"precision@{tau:g}": None, f"recall@{tau:g}": 0.0, f"f1@{tau:g}": 0.0})
+        out["chamfer"] = None
+        return out
+    d_pred = cKDTree(gt).query(pred)[0]   # each predicted sample to the nearest gt sample
+    d_gt = cKDTree(pred).query(gt)[0]
+    for tau in taus:
+        p, r = float((d_pred <= tau).mean()), float((d_gt <= tau).mean())
+        out.update({f"precision@{tau:g}": p, f"recall@{tau:g}": r,
+                    f"f1@{tau:g}": 2 * p * r / (p + r) if p + r > 0 else 0.0})
+    out["chamfer"] = 0.5 * float(d_pred.mean() + d_gt.mean())
+    return out
+
+
+def curve_metrics(V, wf, gt: dict, spacing: float = 0.005, taus=(0.01, 0.02)) -> dict:
+    """Precision, recall, F1 and Chamfer distance of a wireframe against ground-truth curves.
+
+    Predicted curves (all the wireframe's curves, as vertex chains) and ground-truth curves are
+    sampled every ``spacing`` (:func:`sample_chains`); precision at τ is the fraction of
+    predicted samples within τ of a gt sample, recall the fraction of gt samples within τ of a
+    predicted sample; Chamfer is the mean of both directions' mean nearest-sample distances.
+
+    Computed against two gt subsets: ``"sharp"`` (curves flagged sharp) and ``"all"`` (every
+    non-seam curve). An empty wireframe gives recall 0, F1 0 and precision / Chamfer ``None``
+    (undefined), without error; an empty gt subset gives ``None`` throughout.
+
+    Parameters
+    ----------
+    V : (n, 3) float, the mesh both index
+    wf : swfg.wireframe.Wireframe
+    gt : ground-truth dict (swfg.groundtruth.read): ``{"curves": [{"vertices", "sharp", "seam"}]}``
+    spacing : sampling step (fraction of the bbox diagonal on normalised meshes)
+    taus : distance thresholds
+
+    Returns
+    -------
+    ``{"sharp": {...}, "all": {...}, "spacing": spacing, "taus": [...]}``, each subset with
+    ``precision@τ``, ``recall@τ``, ``f1@τ``, ``chamfer``, ``n_pred_samples``, ``n_gt_samples``,
+    ``n_gt_curves``.
+    """
+    pred = sample_chains(V, [c.vertices for c in wf.curves], spacing)
+    curves = gt.get("curves", [])
+    out = {"spacing": spacing, "taus": list(taus)}
+    for name, sel in (("sharp", [c for c in curves if c.get("sharp")]),
+                      ("all", [c for c in curves if not c.get("seam")])):
+        g = sample_chains(V, [c["vertices"] for c in sel], spacing)
+        out[name] = _pr(pred, g, taus) | {"n_gt_curves": len(sel)}
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# timing
+
+
+def measure(fn, *args, **kwargs):
+    """Call ``fn(*args, **kwargs)`` and measure it.
+
+    Returns
+    -------
+    result : what ``fn`` returned
+    timing : ``{"wall_s", "cpu_s", "cpu_percent", "peak_rss_mb"}``; wall from ``perf_counter``,
+        CPU from ``process_time`` (all threads of this process), CPU % = 100 · cpu / wall (can
+        exceed 100 with threads). ``peak_rss_mb`` is ``getrusage(RUSAGE_SELF).ru_maxrss`` after
+        the call: the peak of the *whole process so far*, not of this call alone (the call's own
+        peak is not available without sampling); it is an upper bound for the call.
+    """
+    w0, c0 = time.perf_counter(), time.process_time()
+    result = fn(*args, **kwargs)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    rss_mb = rss / 2**20 if sys.platform == "darwin" else rss / 1024  # bytes on macOS, KiB on Linux
+    return result, {"wall_s": wall, "cpu_s": cpu,
+                    "cpu_percent": 100.0 * cpu / wall if wall > 0 else 0.0, "peak_rss_mb": rss_mb}

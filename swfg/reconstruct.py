@@ -1,0 +1,263 @@
+"""Surface reconstruction from a wireframe (paper §3.3.1, Fig. 5; DESIGN.md §6).
+
+The paper judges a wireframe by surfacing it and measuring the result against the input (Eq. 4–6).
+It uses two external surfacing methods, picked by the wireframe's sharp ratio; both are stood in
+for here by one sparse fairing solve on the input's *connectivity*:
+
+* ``cycles`` (stands in for Zhuang et al. 2013): the mesh is cut along every wireframe edge into
+  regions and each region is surfaced on its own. Vertices along cuts are duplicated per region,
+  so each copy's Laplacian sees only its own region's neighbours and regions cannot influence each
+  other.
+* ``smooth`` (stands in for Pan et al. 2015): one fair surface, cut only along the *sharp* curves.
+  A vertex on a non-sharp curve keeps one Laplacian over both sides, which couples the two sides
+  and makes the surface smooth across the curve; it is still pinned.
+
+In both, every wireframe vertex (every copy) is pinned at its input position and every other vertex
+solves the bi-Laplacian system ``(L D⁻¹ L) x = 0`` with the uniform graph Laplacian ``L = D - A``:
+the minimiser over the free vertices of ``Σ_i |(L x)_i|² / d_i`` (a discrete thin-plate energy).
+The weights depend on connectivity only, so nothing of the input's interior geometry leaks into
+the result: moving a non-wireframe vertex leaves the reconstruction unchanged. Because ``L 1 = 0``
+each free vertex comes out as an affine combination of pinned ones, so a region whose pinned
+vertices are coplanar is reconstructed inside that plane.
+
+A surface component (face component) with no wireframe vertex cannot be surfaced; the result is
+then N.A. (status ``"na"``, as the paper's Table 2), as it is for an empty wireframe.
+Only the curves' vertex chains are used (not their optional exact ``points``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import splu
+
+from .mesh import Topology
+
+METHODS = ("auto", "cycles", "smooth")
+
+
+@dataclass
+class Reconstruction:
+    """Result of :func:`reconstruct`.
+
+    Attributes
+    ----------
+    V : (n', 3) float64 or None (N.A.)
+    F : (m, 3) int64 or None (N.A.); equals the input ``F`` unless a non-wireframe vertex had to
+        be duplicated (a vertex touching two regions only through a corner).
+    method : "cycles" or "smooth" (the one actually used)
+    n_regions : regions the wireframe cuts the mesh into (faces joined across non-wireframe edges)
+    status : "ok" or "na"
+    reason : why the result is N.A. ("" when ok)
+    n_solve_regions : independent pieces of the solve (= n_regions for cycles; regions joined
+        across non-sharp curves for smooth)
+    sharp_ratio : sharp curves / all curves of the wireframe
+    """
+
+    V: np.ndarray | None
+    F: np.ndarray | None
+    method: str
+    n_regions: int
+    status: str
+    reason: str = ""
+    n_solve_regions: int = 0
+    sharp_ratio: float = 0.0
+
+
+def sharp_ratio(wf) -> float:
+    """``n_sharp / n_curves`` from the curves' ``sharp`` flags (0 for an empty wireframe)."""
+    n = len(wf.curves)
+    return sum(bool(c.sharp) for c in wf.curves) / n if n else 0.0
+
+
+def choose_method(wf, threshold: float = 0.3) -> str:
+    """The paper's rule (§3.3.1): sharp ratio < ``threshold`` → smooth, else cycles."""
+    return "smooth" if sharp_ratio(wf) < threshold else "cycles"
+
+
+def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
+    """Mesh-edge ids of the curves' consecutive vertex pairs (unique, sorted).
+
+    Raises
+    ------
+    ValueError
+        a curve vertex out of range or a consecutive pair that is not a mesh edge.
+    """
+    n = len(topo.V)
+    ids = []
+    for i, c in enumerate(curves):
+        v = c.vertices
+        if len(v) and (v.min() < 0 or v.max() >= n):
+            raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
+        e = topo.edge_ids(c.edges) if len(v) > 1 else np.empty(0, np.int64)
+        if (e < 0).any():
+            k = int(np.flatnonzero(e < 0)[0])
+            raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not joined "
+                             f"by a mesh edge (curves must follow mesh edges)")
+        ids.append(e)
+    return np.unique(np.concatenate(ids)) if ids else np.empty(0, np.int64)
+
+
+def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
+    """Face labels of the regions left when the mesh is cut along ``cut_edges``.
+
+    Regions are connected components of the face graph without the cut edges.
+
+    Parameters
+    ----------
+    topo : Topology
+    cut_edges : (k,) edge ids
+
+    Returns
+    -------
+    (m,) int64 labels 0..r-1
+    """
+    ef = topo.edge_faces
+    keep = ef[:, 1] >= 0
+    keep[np.asarray(cut_edges, dtype=np.int64)] = False
+    m = len(topo.F)
+    G = sp.coo_matrix((np.ones(int(keep.sum())), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
+    return connected_components(G, directed=False)[1].astype(np.int64)
+
+
+def split_vertices(F: np.ndarray, labels: np.ndarray, n: int):
+    """Duplicate every vertex once per region it touches.
+
+    The first copy (lowest region label) keeps the original id; further copies get ids
+    ``n, n+1, ...``.
+
+    Parameters
+    ----------
+    F : (m, 3) int faces
+    labels : (m,) region label of each face
+    n : number of input vertices
+
+    Returns
+    -------
+    Fs : (m, 3) int64 faces on the split vertices
+    owner : (n + c,) int64 input vertex of each split vertex
+    """
+    r = int(labels.max()) + 1 if len(labels) else 1
+    keys = F.astype(np.int64).ravel() * r + np.repeat(labels, 3)
+    uk, inv = np.unique(keys, return_inverse=True)
+    v = uk // r
+    first = np.r_[True, v[1:] != v[:-1]]
+    new = np.where(first, v, n + np.cumsum(~first) - 1)
+    owner = np.r_[np.arange(n), v[~first]]
+    return new[inv.reshape(-1)].reshape(F.shape), owner
+
+
+def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray) -> np.ndarray:
+    """Bi-Laplacian fairing with uniform graph weights on a (split) mesh.
+
+    Minimises ``Σ_i |(L X)_i|² / d_i`` over the free vertices, ``L = D - A`` the graph Laplacian of
+    the edges of ``Fs``; i.e. solves ``Q_ff X_f = -Q_fp X_p`` with ``Q = L D⁻¹ L``. ``Q_ff`` is
+    positive definite when every connected piece has a pinned vertex.
+
+    Parameters
+    ----------
+    Fs : (m, 3) int faces
+    n_split : number of vertices
+    pinned : (n_split,) bool
+    X_pinned : (p, 3) positions of the pinned vertices (in index order)
+
+    Returns
+    -------
+    X : (n_split, 3) float64; rows of unreferenced vertices are NaN.
+    """
+    e = np.sort(Fs[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    key = np.unique(e[:, 0] * n_split + e[:, 1])
+    a, b = key // n_split, key % n_split
+    A = sp.csr_matrix((np.ones(2 * len(key)), (np.r_[a, b], np.r_[b, a])), shape=(n_split, n_split))
+    d = np.asarray(A.sum(axis=1)).ravel()
+    L = (sp.diags(d) - A).tocsr()
+    Q = (L @ sp.diags(np.divide(1.0, d, out=np.zeros_like(d), where=d > 0)) @ L).tocsr()  # L = Lᵀ
+    used = d > 0
+    free = used & ~pinned
+    X = np.full((n_split, 3), np.nan)
+    X[pinned] = X_pinned
+    fi, pi = np.flatnonzero(free), np.flatnonzero(pinned)
+    if len(fi):
+        Qf = Q[fi]
+        Qff = Qf[:, fi].tocsc()
+        rhs = -(Qf[:, pi] @ X_pinned)
+        # Q_ff is symmetric positive definite; SuperLU with a symmetric ordering factors it once
+        # for all three coordinates.
+        lu = splu(Qff, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        X[fi] = lu.solve(np.ascontiguousarray(rhs))
+    return X
+
+
+def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0.3,
+                topo: Topology | None = None) -> Reconstruction:
+    """Surface a wireframe on the connectivity of ``(V, F)`` (module docstring).
+
+    Parameters
+    ----------
+    V : (n, 3) float, the mesh the wireframe indexes (only wireframe vertices' positions are read)
+    F : (m, 3) int
+    wf : swfg.wireframe.Wireframe
+    method : "auto" (sharp ratio < ``sharp_ratio_threshold`` → "smooth", else "cycles"), "cycles"
+        or "smooth"
+    sharp_ratio_threshold : the paper's 0.3
+    topo : Topology of ``(V, F)``, reused when given
+
+    Returns
+    -------
+    Reconstruction; ``status == "na"`` (and ``V = F = None``) for an empty wireframe or a surface
+    component without any wireframe vertex.
+
+    Raises
+    ------
+    ValueError
+        unknown method, or curves that do not follow mesh edges.
+    """
+    if method not in METHODS:
+        raise ValueError(f"reconstruction method must be one of {METHODS}, got {method!r}")
+    V = np.asarray(V, dtype=np.float64)
+    F = np.asarray(F, dtype=np.int64)
+    topo = topo if topo is not None else Topology(V, F)
+    ratio = sharp_ratio(wf)
+    used = choose_method(wf, sharp_ratio_threshold) if method == "auto" else method
+    curves = [c for c in wf.curves if len(c.vertices)]
+    wire = wire_edge_ids(topo, curves)
+    regions = cut_regions(topo, wire)
+    n_regions = int(regions.max()) + 1
+
+    def na(reason):
+        return Reconstruction(None, None, used, n_regions, "na", reason, 0, ratio)
+
+    if not curves:
+        return na("empty wireframe")
+    n = len(V)
+    pinned = np.zeros(n, dtype=bool)
+    pinned[np.concatenate([c.vertices for c in curves])] = True
+    comp = topo.face_components
+    n_comp = int(comp.max()) + 1
+    has_wire = np.bincount(comp, weights=pinned[F].any(axis=1), minlength=n_comp) > 0
+    if not has_wire.all():
+        bad = np.flatnonzero(~has_wire)
+        size = int((comp == bad[0]).sum())
+        return na(f"{len(bad)} of {n_comp} surface components have no wireframe vertex "
+                  f"(first: component {int(bad[0])}, {size} faces)")
+
+    if used == "cycles":
+        labels = regions
+    else:
+        sharp = [c for c in curves if c.sharp]
+        labels = cut_regions(topo, wire_edge_ids(topo, sharp))
+    Fs, owner = split_vertices(F, labels, n)
+    pin_s = pinned[owner]
+    X = fair(Fs, len(owner), pin_s, V[owner[pin_s]])
+    # merge pinned copies back onto their original vertex (same position); keep free duplicates
+    extra = np.arange(n, len(owner))
+    keep = np.r_[np.ones(n, dtype=bool), ~pin_s[n:]]
+    newid = np.empty(len(owner), dtype=np.int64)
+    newid[keep] = np.arange(int(keep.sum()))
+    newid[extra[pin_s[n:]]] = owner[extra[pin_s[n:]]]
+    Vout = X[keep]
+    unref = np.flatnonzero(np.isnan(Vout[:n, 0]))
+    Vout[unref] = V[unref]  # vertices without faces carry no surface: returned as they were
+    return Reconstruction(Vout, newid[Fs], used, n_regions, "ok", "", int(labels.max()) + 1, ratio)

@@ -1,0 +1,105 @@
+"""``swfg evaluate`` and swfg.evaluate.evaluate."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from test_reconstruct import box, sharp_wireframe
+
+from swfg import groundtruth
+from swfg import wireframe as wfm
+from swfg.evaluate import evaluate
+from swfg.io import write_mesh
+from swfg.mesh import load_mesh
+
+
+def cli(*argv) -> int:
+    from swfg.cli import main
+
+    return main([str(a) for a in argv])
+
+
+@pytest.fixture()
+def files(tmp_path):
+    """A subdivided cube as PLY (read back, as the workflow does) and its sharp-edge wireframe."""
+    V, F = box(2)
+    mesh = write_mesh(tmp_path / "cube.ply", V, F)
+    V, F, _ = load_mesh(mesh, repair=False)
+    wf, topo = sharp_wireframe(V, F)
+    wf.curves = wf.curves[1:]  # one cube edge missing: a bent region, H > 0
+    wf.method, wf.mesh, wf.timing = "test", wfm.mesh_info(V, F), {"total_s": 0.5, "stages": {}}
+    wfm.compute_stats(wf, V)
+    wire = wfm.write_json_file(wf, tmp_path / "cube.wire.json")
+    return tmp_path, mesh, wire, V, F, wf
+
+
+def test_cli_writes_metrics_and_reconstruction(files):
+    d, mesh, wire, V, F, wf = files
+    out, recon = d / "m.json", d / "r.ply"
+    assert cli("evaluate", mesh, wire, "-o", out, "--recon", recon) == 0
+    m = json.loads(out.read_text())
+    assert m["status"] == "ok" and m["reason"] == ""
+    assert m["recon_method"] == "cycles" and m["sharp_ratio"] == 1.0 and m["n_regions"] == 5
+    assert 1e-3 < m["hausdorff"] < 0.5 and 0 < m["rms"] <= m["hausdorff"]
+    assert m["hausdorff"] == max(m["h_ab"], m["h_ba"])
+    assert m["n_samples_ab"] >= 10 * len(F)
+    assert m["wireframe"]["n_curves"] == 11 and m["extraction"]["total_s"] == 0.5
+    assert m["groundtruth"] is None
+    assert set(m["evaluation_timing"]) == {"reconstruct", "distance"}
+    Vr, Fr, _ = load_mesh(recon, repair=False)
+    assert np.array_equal(Fr, F)
+    ids = wf.vertex_ids()
+    assert np.allclose(Vr[ids], V[ids], atol=1e-6)  # PLY stores float32
+
+
+def test_cli_with_ground_truth_and_forced_method(files):
+    d, mesh, wire, V, F, wf = files
+    gt = {"format": groundtruth.FORMAT, "mesh": wfm.mesh_info(V, F),
+          "curves": [{"tag": i, "vertices": c.vertices, "closed": c.closed, "sharp": True,
+                      "seam": False, "dihedral_deg": 90.0} for i, c in enumerate(wf.curves)]}
+    groundtruth.write(d / "cube.gt.json", gt)
+    out = d / "m.json"
+    assert cli("evaluate", mesh, wire, "-o", out, "--gt", d / "cube.gt.json", "--method", "smooth") == 0
+    m = json.loads(out.read_text())
+    assert m["recon_method"] == "smooth" and m["recon_requested"] == "smooth"
+    for sub in ("sharp", "all"):
+        g = m["groundtruth"][sub]
+        assert g["f1@0.01"] == 1.0 and g["precision@0.02"] == 1.0 and g["chamfer"] == 0.0
+
+
+def test_cli_refuses_a_wireframe_of_another_mesh(files, capsys):
+    d, mesh, wire, V, F, wf = files
+    other = write_mesh(d / "other.ply", V * 1.5, F)
+    assert cli("evaluate", other, wire, "-o", d / "m.json") == 2
+    err = capsys.readouterr().err
+    assert "another mesh" in err and "other.ply" in err
+    assert not (d / "m.json").exists()
+
+
+def test_na_when_a_component_has_no_wireframe(files):
+    d, mesh, wire, V, F, wf = files
+    V2, F2 = np.r_[V, V + [3.0, 0, 0]], np.r_[F, F + len(V)]
+    res = evaluate(V2, F2, wfm.Wireframe(wf.curves))
+    assert res["status"] == "na" and "no wireframe vertex" in res["reason"]
+    assert res["hausdorff"] is None and res["rms"] is None and res["h_ab"] is None
+    assert res["reconstruction"].V is None
+    # the CLI writes the record with nulls and no reconstruction file
+    mesh2 = write_mesh(d / "two.ply", V2, F2)
+    V2, F2, _ = load_mesh(mesh2, repair=False)
+    wf2 = wfm.Wireframe(wf.curves, method="test", mesh=wfm.mesh_info(V2, F2))
+    wire2 = wfm.write_json_file(wf2, d / "two.wire.json")
+    (d / "stale.ply").write_bytes(b"old")
+    assert cli("evaluate", mesh2, wire2, "-o", d / "m2.json", "--recon", d / "stale.ply") == 0
+    m = json.loads((d / "m2.json").read_text())
+    assert m["status"] == "na" and m["hausdorff"] is None
+    assert not (d / "stale.ply").exists()
+
+
+def test_evaluate_empty_wireframe_is_na_with_gt_recall_zero(files):
+    d, mesh, wire, V, F, wf = files
+    gt = {"curves": [{"vertices": c.vertices, "sharp": True, "seam": False} for c in wf.curves]}
+    res = evaluate(V, F, wfm.Wireframe([]), gt=gt)
+    assert res["status"] == "na" and res["reason"] == "empty wireframe"
+    assert res["groundtruth"]["all"]["recall@0.01"] == 0.0
+    assert res["groundtruth"]["all"]["precision@0.01"] is None

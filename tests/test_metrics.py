@@ -1,0 +1,151 @@
+"""Metrics (swfg.metrics; DESIGN.md §7)."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+import trimesh
+
+from swfg.metrics import curve_metrics, measure, sample_chains, sample_surface, surface_distance
+from swfg.wireframe import Curve, Wireframe
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    tm = trimesh.creation.icosphere(subdivisions=4)  # unit sphere, 5120 faces
+    return np.asarray(tm.vertices), np.asarray(tm.faces)
+
+
+def test_sphere_against_scaled_sphere(sphere):
+    V, F = sphere
+    d = surface_distance(V, F, V * 1.01, F)
+    assert d["hausdorff"] == pytest.approx(0.01, rel=0.05)
+    assert d["rms"] == pytest.approx(0.01, rel=0.05)
+    for k in ("h_ab", "h_ba", "rms_ab", "rms_ba", "mean_ab", "mean_ba"):
+        assert d[k] == pytest.approx(0.01, rel=0.05), k
+    assert d["hausdorff"] == max(d["h_ab"], d["h_ba"])
+
+
+def test_one_sided_values_of_a_part_against_the_whole(sphere):
+    V, F = sphere
+    part = F[V[F].mean(axis=1)[:, 2] > 0]  # upper hemisphere (same vertex array)
+    d = surface_distance(V, part, V, F)
+    assert d["h_ab"] < 1e-9 and d["rms_ab"] < 1e-9  # every point of the part lies on the whole
+    assert d["h_ba"] > 0.9  # the south pole is ~1 from the hemisphere's rim
+    assert d["hausdorff"] == d["h_ba"]
+
+
+def test_identical_meshes_are_at_zero(sphere):
+    V, F = sphere
+    for seed in (0, 1):
+        d = surface_distance(V, F, V, F, seed=seed)
+        # MeshLab's point-to-face distance has a floor of a few 1e-8 at rare samples (seed 1
+        # hits one: 2.7e-8 on the unit sphere; swfg.metrics docstring)
+        assert d["hausdorff"] < 1e-7 and d["rms"] < 1e-9
+
+
+def test_sample_counts_pooling_and_seed(sphere):
+    V, F = sphere
+    small = trimesh.creation.icosphere(subdivisions=2)
+    Vs, Fs = np.asarray(small.vertices) * 1.02, np.asarray(small.faces)
+    d = surface_distance(Vs, Fs, V, F, samples_per_face=10, seed=5)
+    assert d["n_samples_ab"] >= 10 * len(F) and d["n_samples_ba"] >= 10 * len(F)
+    pooled = np.sqrt((d["n_samples_ab"] * d["rms_ab"] ** 2 + d["n_samples_ba"] * d["rms_ba"] ** 2)
+                     / (d["n_samples_ab"] + d["n_samples_ba"]))
+    assert d["rms"] == pytest.approx(pooled, rel=1e-12)
+    assert surface_distance(Vs, Fs, V, F, samples_per_face=10, seed=5) == d  # deterministic
+    other = surface_distance(Vs, Fs, V, F, samples_per_face=10, seed=6)
+    assert other["rms_ab"] != d["rms_ab"]  # the seed does drive the sampling
+
+
+def test_sample_surface_lies_on_the_mesh_and_covers_it():
+    box = trimesh.creation.box()  # [-0.5, 0.5]^3
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    P = sample_surface(V, F, 6000, seed=0)
+    assert len(P) == 6000
+    assert np.allclose(np.abs(P).max(axis=1), 0.5)  # on some face of the cube
+    assert np.array_equal(P[: len(V)], V)  # all vertices first
+    Pf = P[len(V) + (6000 - len(V)) // 2:]  # the face samples come last
+    axis = np.argmax(np.abs(Pf), axis=1)
+    counts = np.bincount(axis * 2 + (Pf[np.arange(len(Pf)), axis] > 0), minlength=6)
+    assert counts.min() > 0.9 * counts.mean()  # uniform by area across the six faces
+    assert len(sample_surface(V, F, 3)) == len(V)  # never fewer than the vertices
+
+
+# --------------------------------------------------------------------------------------------
+# curve metrics
+
+
+def grid(nx=201, ny=11, h=0.005):
+    """Flat grid mesh of spacing h; row j at y = j*h."""
+    x, y = np.meshgrid(np.arange(nx) * h, np.arange(ny) * h)
+    V = np.c_[x.ravel(), y.ravel(), np.zeros(nx * ny)]
+    idx = np.arange(nx * ny).reshape(ny, nx)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    return V, np.r_[np.c_[a, b, d], np.c_[a, d, c]], idx
+
+
+def test_sample_chains_spacing_and_ends():
+    V, _, idx = grid()
+    P = sample_chains(V, [idx[0]], spacing=0.005 * 3)  # length 1.0, step 0.015: not a divisor
+    assert len(P) == 68  # 0, 0.015, ..., 0.99 and the end 1.0
+    assert np.allclose(np.diff(P[:-1, 0]), 0.015)
+    assert P[0, 0] == 0 and P[-1, 0] == pytest.approx(1.0)
+    two = sample_chains(V, [idx[0][:3], idx[2][:3]], spacing=0.004)  # each 0.01 long: 0, .004, .008, .01
+    assert len(two) == 8 and np.allclose(two[:4, 1], 0) and np.allclose(two[4:, 1], 0.01)
+
+
+def gt_of(curves, sharp=True, seam=False):
+    return {"curves": [{"vertices": np.asarray(c), "sharp": sharp, "seam": seam} for c in curves]}
+
+
+def test_wireframe_equal_to_ground_truth_is_perfect():
+    V, _, idx = grid()
+    chains = [idx[0], idx[5, :100], idx[:, 50]]
+    m = curve_metrics(V, Wireframe([Curve(c) for c in chains]), gt_of(chains))
+    for sub in ("sharp", "all"):
+        for tau in (0.01, 0.02):
+            for k in ("precision", "recall", "f1"):
+                assert m[sub][f"{k}@{tau:g}"] == 1.0
+        assert m[sub]["chamfer"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_offset_curve_scores_by_threshold():
+    V, _, idx = grid()
+    m = curve_metrics(V, Wireframe([Curve(idx[0])]), gt_of([idx[3]]))  # 0.015 apart
+    a = m["all"]
+    assert a["precision@0.01"] == 0 and a["recall@0.01"] == 0 and a["f1@0.01"] == 0
+    assert a["precision@0.02"] == 1 and a["recall@0.02"] == 1 and a["f1@0.02"] == 1
+    assert a["chamfer"] == pytest.approx(0.015)
+    # half the ground truth missing: recall halves, precision stays
+    half = curve_metrics(V, Wireframe([Curve(idx[0, :101])]), gt_of([idx[0]]))["all"]
+    assert half["precision@0.01"] == 1
+    assert half["recall@0.01"] == pytest.approx(0.5, abs=0.02)
+
+
+def test_empty_wireframe_and_empty_subsets():
+    V, _, idx = grid()
+    m = curve_metrics(V, Wireframe([]), gt_of([idx[0]]))
+    assert m["all"]["recall@0.01"] == 0 and m["all"]["precision@0.01"] is None
+    assert m["all"]["f1@0.02"] == 0 and m["all"]["chamfer"] is None
+    # gt with no sharp curve: the sharp subset is undefined, the all subset is not
+    m = curve_metrics(V, Wireframe([Curve(idx[0])]), gt_of([idx[0]], sharp=False))
+    assert m["sharp"]["recall@0.01"] is None and m["sharp"]["n_gt_curves"] == 0
+    assert m["all"]["recall@0.01"] == 1
+    # seams are excluded from "all"
+    m = curve_metrics(V, Wireframe([Curve(idx[0])]), gt_of([idx[5]], sharp=False, seam=True))
+    assert m["all"]["n_gt_curves"] == 0 and m["all"]["precision@0.01"] is None
+
+
+# --------------------------------------------------------------------------------------------
+# timing
+
+
+def test_measure_reports_wall_cpu_and_memory():
+    res, t = measure(time.sleep, 0.05)
+    assert res is None
+    assert set(t) == {"wall_s", "cpu_s", "cpu_percent", "peak_rss_mb"}
+    assert t["wall_s"] >= 0.05 and t["cpu_s"] < t["wall_s"] and t["peak_rss_mb"] > 1
+    res, t = measure(sum, [1, 2, 3])
+    assert res == 6

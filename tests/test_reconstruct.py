@@ -1,0 +1,259 @@
+"""Reconstruction from wireframes (swfg.reconstruct; DESIGN.md §6)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from swfg.mesh import Topology, validate
+from swfg.metrics import surface_distance
+from swfg.reconstruct import choose_method, cut_regions, reconstruct, split_vertices, wire_edge_ids
+from swfg.wireframe import Curve, Wireframe, classify_sharp, curves_from_edges
+
+# --------------------------------------------------------------------------------------------
+# shapes (also imported by test_evaluate / test_metrics)
+
+
+def subdivided(tm, k=3):
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    for _ in range(k):
+        V, F = trimesh.remesh.subdivide(V, F)
+    V, F, _ = validate(V, F, "shape")
+    return V, F
+
+
+def box(k=3):
+    return subdivided(trimesh.creation.box(), k)
+
+
+def prism(k=3):
+    """Pentagonal prism."""
+    return subdivided(trimesh.creation.cylinder(radius=0.5, height=1.0, sections=5), k)
+
+
+def l_block(n=2500):
+    """L-shaped block meshed irregularly by gmsh (non-convex faces)."""
+    from swfg.cad import gmsh_session, mesh_current_model
+
+    with gmsh_session() as g:
+        a = g.model.occ.addBox(0, 0, 0, 2, 1, 1)
+        b = g.model.occ.addBox(1, 0.5, 0, 1, 0.5, 1)
+        g.model.occ.cut([(3, a)], [(3, b)])
+        g.model.occ.synchronize()
+        V, F = mesh_current_model(g, n).mesh
+    return validate(V, F, "l-block")[:2]
+
+
+def sharp_wireframe(V, F, angle=30.0):
+    """All mesh edges with |dihedral| ≥ angle, chained, flagged sharp/non-sharp."""
+    topo = Topology(V, F)
+    E = topo.edges[np.abs(np.degrees(topo.dihedral)) >= angle]
+    return Wireframe(classify_sharp(curves_from_edges(E), topo)), topo
+
+
+def hausdorff(V, F, r):
+    return surface_distance(V, F, r.V, r.F, samples_per_face=4)["hausdorff"]
+
+
+POLYHEDRA = {"cube": box, "prism": prism, "l-block": l_block}
+
+
+@pytest.fixture(scope="module", params=list(POLYHEDRA))
+def polyhedron(request):
+    V, F = POLYHEDRA[request.param]()
+    wf, topo = sharp_wireframe(V, F)
+    return request.param, V, F, wf, topo
+
+
+def sphere_with_meridians():
+    """UV sphere with three half-meridians (non-sharp) and the latitude ring nearest the equator,
+    6 regions meeting along non-sharp curves, where smooth and cycles differ."""
+    tm = trimesh.creation.uv_sphere(radius=0.5, count=[24, 24])
+    V, F, _ = validate(tm.vertices, tm.faces, "uv sphere")
+    topo = Topology(V, F)
+    lon = np.arctan2(V[:, 1], V[:, 0])
+    pole = np.abs(V[:, 2]) > 0.5 - 1e-9
+    a, b = topo.edges.T
+    on_curve = np.zeros(len(topo.edges), bool)
+    for phi in (0.0, 2 * np.pi / 3, -2 * np.pi / 3):
+        on = pole | (np.abs(np.angle(np.exp(1j * (lon - phi)))) < 1e-6)
+        on_curve |= on[a] & on[b]
+    ring = np.isclose(V[:, 2], V[V[:, 2] > 1e-9, 2].min())  # the latitude ring just above z = 0
+    on_curve |= ring[a] & ring[b]
+    curves = curves_from_edges(topo.edges[on_curve])
+    assert len(curves) == 9  # 3 half-meridians cut by the ring into 6 pieces, 3 ring arcs
+    return V, F, Wireframe(classify_sharp(curves, topo)), topo
+
+
+# --------------------------------------------------------------------------------------------
+# exactness
+
+
+@pytest.mark.parametrize("method", ["cycles", "smooth"])
+def test_polyhedron_with_all_sharp_edges_is_exact(polyhedron, method):
+    name, V, F, wf, topo = polyhedron
+    r = reconstruct(V, F, wf, method, topo=topo)
+    assert r.status == "ok" and r.method == method
+    assert np.array_equal(r.F, F)
+    assert hausdorff(V, F, r) < 1e-9, name
+    # the faces of a polyhedron are its regions
+    assert r.n_regions == {"cube": 6, "prism": 7, "l-block": 8}[name]
+
+
+def test_every_mesh_edge_as_wireframe_reproduces_any_mesh():
+    rng = np.random.default_rng(1)
+    tm = trimesh.creation.icosphere(subdivisions=2)
+    V, F, _ = validate(np.asarray(tm.vertices) * (1 + 0.2 * rng.random((len(tm.vertices), 1))), tm.faces)
+    topo = Topology(V, F)
+    wf = Wireframe(curves_from_edges(topo.edges))
+    for method in ("cycles", "smooth"):
+        r = reconstruct(V, F, wf, method, topo=topo)
+        assert np.array_equal(r.V, V) and np.array_equal(r.F, F)
+        assert hausdorff(V, F, r) < 1e-9
+
+
+def test_deleting_curves_never_lowers_hausdorff(polyhedron):
+    name, V, F, wf, topo = polyhedron
+    h_full = hausdorff(V, F, reconstruct(V, F, wf, "cycles", topo=topo))
+    rng = np.random.default_rng(0)
+    for i in range(len(wf.curves)):
+        fewer = Wireframe([c for j, c in enumerate(wf.curves) if j != i])
+        h = hausdorff(V, F, reconstruct(V, F, fewer, "cycles", topo=topo))
+        assert h >= h_full - 1e-12
+        assert h > 1e-3, f"{name}: dropping curve {i} should bend a region"
+    # several curves at once (random subsets)
+    for _ in range(3):
+        keep = rng.random(len(wf.curves)) < 0.5
+        keep[0] = True
+        sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
+        assert hausdorff(V, F, reconstruct(V, F, sub, "cycles", topo=topo)) >= h_full - 1e-12
+
+
+# --------------------------------------------------------------------------------------------
+# no leak of interior geometry
+
+
+@pytest.mark.parametrize("method", ["cycles", "smooth"])
+@pytest.mark.parametrize("shape", ["cube", "sphere"])
+def test_moving_non_wireframe_vertices_changes_nothing(method, shape):
+    if shape == "cube":
+        V, F = box(3)
+        wf, _ = sharp_wireframe(V, F)
+    else:
+        V, F, wf, _ = sphere_with_meridians()
+    r0 = reconstruct(V, F, wf, method)
+    free = np.setdiff1d(np.arange(len(V)), wf.vertex_ids())
+    assert len(free) > 0.5 * len(V)
+    V2 = V.copy()
+    V2[free] += np.random.default_rng(3).normal(scale=0.05, size=(len(free), 3))
+    r1 = reconstruct(V2, F, wf, method)  # fresh Topology on the noisy mesh
+    assert np.array_equal(r0.V, r1.V) and np.array_equal(r0.F, r1.F)
+
+
+# --------------------------------------------------------------------------------------------
+# the two methods
+
+
+def test_cycles_regions_are_independent_smooth_couples_them():
+    V, F, wf, topo = sphere_with_meridians()
+    assert not any(c.sharp for c in wf.curves)
+    labels = cut_regions(topo, wire_edge_ids(topo, wf.curves))
+    assert labels.max() + 1 == 6  # 3 lunes, each cut by the ring
+    # move the pinned vertices of region 0 that region 1 does not touch: region 1's free vertices
+    # must not move under cycles (regions surfaced alone) and must move under smooth (one surface
+    # across non-sharp curves, coupled through the Laplacian at the shared curve vertices)
+    pinned = np.zeros(len(V), bool)
+    pinned[wf.vertex_ids()] = True
+    in_r = [np.unique(F[labels == k]) for k in range(labels.max() + 1)]
+    only0 = np.setdiff1d(in_r[0], in_r[1])
+    only0 = only0[pinned[only0]]
+    free1 = in_r[1][~pinned[in_r[1]]]
+    assert len(only0) and len(free1) and len(np.intersect1d(in_r[0], in_r[1]))
+    W = V.copy()
+    W[only0] *= 1.2
+    Wf = Wireframe(wf.curves)
+    rc0, rc1 = reconstruct(V, F, Wf, "cycles", topo=topo), reconstruct(W, F, Wf, "cycles")
+    rs0, rs1 = reconstruct(V, F, Wf, "smooth", topo=topo), reconstruct(W, F, Wf, "smooth")
+    assert np.array_equal(rc0.V[free1], rc1.V[free1])
+    assert np.abs(rs0.V[free1] - rs1.V[free1]).max() > 1e-6
+    # and the two methods give different surfaces here
+    assert np.abs(rc0.V - rs0.V).max() > 1e-6
+    # pinned vertices stay where they were in both
+    for r in (rc0, rs0):
+        assert np.array_equal(r.V[pinned], V[pinned])
+
+
+def test_smooth_equals_cycles_when_every_curve_is_sharp():
+    V, F = box(2)
+    wf, topo = sharp_wireframe(V, F)
+    assert all(c.sharp for c in wf.curves)
+    a, b = reconstruct(V, F, wf, "cycles", topo=topo), reconstruct(V, F, wf, "smooth", topo=topo)
+    assert np.array_equal(a.V, b.V)
+
+
+def test_auto_follows_sharp_ratio():
+    V, F, wf, topo = sphere_with_meridians()
+    assert reconstruct(V, F, wf, "auto", topo=topo).method == "smooth"  # ratio 0
+    Vb, Fb = box(1)
+    wfb, tb = sharp_wireframe(Vb, Fb)
+    assert reconstruct(Vb, Fb, wfb, topo=tb).method == "cycles"  # ratio 1
+    c = [Curve([0, 1], sharp=s) for s in (True, False, False, False)]  # ratio 0.25
+    assert choose_method(Wireframe(c)) == "smooth"
+    assert choose_method(Wireframe(c), threshold=0.25) == "cycles"
+
+
+def test_split_vertices_duplicates_only_along_cuts():
+    F = np.array([[0, 1, 2], [1, 3, 2]])
+    Fs, owner = split_vertices(F, np.array([0, 1]), 4)
+    assert Fs[0].tolist() == [0, 1, 2]
+    assert sorted(owner[Fs[1]].tolist()) == [1, 2, 3]
+    assert set(Fs[1].tolist()) == {4, 5, 3}  # 1 and 2 copied, 3 keeps its id
+    assert owner.tolist() == [0, 1, 2, 3, 1, 2]
+
+
+# --------------------------------------------------------------------------------------------
+# N.A. and bad input
+
+
+def test_component_without_wireframe_is_na():
+    V, F = box(2)
+    V2, F2 = np.r_[V, V + [3.0, 0, 0]], np.r_[F, F + len(V)]
+    wf, topo = sharp_wireframe(V, F)  # curves on the first box only
+    r = reconstruct(V2, F2, wf)
+    assert r.status == "na" and r.V is None and r.F is None
+    assert "no wireframe vertex" in r.reason and "1 of 2" in r.reason
+
+
+def test_empty_wireframe_is_na():
+    V, F = box(1)
+    r = reconstruct(V, F, Wireframe([]))
+    assert r.status == "na" and r.reason == "empty wireframe" and r.V is None
+
+
+def test_curve_off_mesh_edges_raises():
+    V, F = box(1)
+    topo = Topology(V, F)
+    a, b = 0, int(np.setdiff1d(np.arange(len(V)), np.r_[topo.one_ring(0), 0])[0])
+    with pytest.raises(ValueError, match="not joined by a mesh edge"):
+        reconstruct(V, F, Wireframe([Curve([a, b])]))
+    with pytest.raises(ValueError, match="out of range"):
+        reconstruct(V, F, Wireframe([Curve([0, len(V)])]))
+    with pytest.raises(ValueError, match="method"):
+        reconstruct(V, F, Wireframe([Curve(topo.edges[0])]), method="coons")
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.booleans(), min_size=12, max_size=12), st.sampled_from(["cycles", "smooth"]))
+def test_any_subset_of_cube_curves_gives_finite_surface_through_its_curves(keep, method):
+    V, F = box(2)
+    wf, topo = sharp_wireframe(V, F)
+    sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
+    r = reconstruct(V, F, sub, method, topo=topo)
+    if not sub.curves:
+        assert r.status == "na"
+        return
+    assert r.status == "ok" and np.isfinite(r.V).all()
+    ids = sub.vertex_ids()
+    assert np.array_equal(r.V[ids], V[ids])
