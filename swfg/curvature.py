@@ -147,6 +147,21 @@ def _fit(d, starts, counts, N, basis, ridge=1e-9):
     return coef, u, v
 
 
+def _fit_blocked(V, R, N, basis, block: int = 8192):
+    """:func:`_fit` over blocks of ``block`` vertices: the (pairs × monomials) temporaries then
+    stay a few MB instead of ~100 MB at 50k triangles, at no cost in speed."""
+    counts = np.diff(R.indptr)
+    out = [np.empty((len(V), len(basis))), np.empty((len(V), 3)), np.empty((len(V), 3))]
+    for lo in range(0, len(V), block):
+        hi = min(lo + block, len(V))
+        a, b = R.indptr[lo], R.indptr[hi]
+        cnt = counts[lo:hi]
+        d = np.take(V, R.indices[a:b], axis=0) - np.repeat(V[lo:hi], cnt, axis=0)
+        for dst, src in zip(out, _fit(d, R.indptr[lo:hi] - a, cnt, N[lo:hi], basis)):
+            dst[lo:hi] = src
+    return out
+
+
 def curvature(topo, *, min_points: int = 10, refine_normal: bool = True, normals=None) -> Curvature:
     """Principal curvatures, directions and extremality coefficients of every vertex.
 
@@ -172,18 +187,16 @@ def curvature(topo, *, min_points: int = 10, refine_normal: bool = True, normals
     counts = np.diff(R.indptr)
     if (counts == 0).any():
         raise ValueError(f"vertex {int(np.flatnonzero(counts == 0)[0])} has no neighbours")
-    starts = R.indptr[:-1]
-    d = np.take(V, R.indices, axis=0) - np.repeat(V, counts, axis=0)
     N = np.asarray(topo.vertex_normals if normals is None else normals, dtype=np.float64)
     N = N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
     if refine_normal:
-        coef, u, v = _fit(d, starts, counts, N, _LIN_QUAD_CUBIC)
+        coef, u, v = _fit_blocked(V, R, N, _LIN_QUAD_CUBIC)
         g = coef[:, :2]  # gradient of h at the origin
         Nr = N - g[:, :1] * u - g[:, 1:] * v
         Nr /= np.linalg.norm(Nr, axis=1, keepdims=True)
         # keep the original normal where the fit is wild (near-degenerate rings)
         N = np.where((np.einsum("ij,ij->i", Nr, N) > np.cos(np.radians(30)))[:, None], Nr, N)
-    coef, u, v = _fit(d, starts, counts, N, _QUAD_CUBIC)
+    coef, u, v = _fit_blocked(V, R, N, _QUAD_CUBIC)
     b0, b1, b2, c0, c1, c2, c3 = coef.T
     # shape operator -B (positive = bending away from the normal)
     p, q, r = -b0, -b1, -b2

@@ -60,7 +60,8 @@ def test_sphere_principal_curvatures():
 
 def test_sign_follows_orientation():
     s = trimesh.creation.icosphere(4, radius=1.0)
-    c = curvature(_topo(s.vertices, s.faces[:, ::-1]))  # inward normals: concave
+    # inward normals: concave (Topology directly: validate() would re-orient the faces outward)
+    c = curvature(Topology(s.vertices, s.faces[:, ::-1]))
     assert np.mean(np.abs(c.k_min + 1)) < 0.02 and np.mean(np.abs(c.k_max + 1)) < 0.02
 
 
