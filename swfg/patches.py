@@ -68,9 +68,16 @@ def normal_variance(topo: Topology, labels) -> np.ndarray:
     return np.maximum(sq - np.einsum("ij,ij->i", qbar, qbar), 0.0)
 
 
-def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10) -> np.ndarray:
+def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10,
+             max_patches: int | None = None) -> np.ndarray:
     """(§3.3.1 b) Split every patch whose alpha (Eq. 1-2) exceeds ``alpha`` with a 2-proxy VSA
     restricted to it, until every patch is at or below ``alpha``.
+
+    With ``max_patches``, patches are split one at a time, the one with the largest area-weighted
+    excess ``area · alpha_i`` first, and splitting stops once there are ``max_patches`` patches:
+    on smooth models (a revolved body) the unbounded rule slices every curved surface into ~34°
+    strips (alpha 0.03 ⇔ a normal spread of about 34°), multiplying the patch count tenfold,
+    which the paper's Table 1 counts rule out.
 
     Terminates: a split always leaves two non-empty parts, and a single face has alpha 0.
 
@@ -81,9 +88,15 @@ def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10) ->
     labels = compact(labels)
     scratch = np.full(len(labels) + 1, -1, dtype=np.int64)
     while True:
-        bad = np.flatnonzero(normal_variance(topo, labels) > alpha)
+        a = normal_variance(topo, labels)
+        bad = np.flatnonzero(a > alpha)
         if len(bad) == 0:
             return labels
+        if max_patches is not None:
+            if labels.max() + 1 >= max_patches:
+                return labels
+            area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
+            bad = bad[[np.argmax(area[bad] * a[bad])]]
         for r in bad:  # new halves get fresh labels, so the old ids of `bad` stay valid
             labels = split_labels(topo, labels, int(r), max_iter, scratch)
         labels = compact(labels)
@@ -237,7 +250,10 @@ def postprocess(topo: Topology, labels, params: VSAParams | None = None) -> np.n
     if params.merge_angle_deg:
         labels = merge_coplanar(topo, labels, params.merge_angle_deg)
     if params.alpha is not None:
-        labels = separate(topo, labels, params.alpha)
+        cap = None
+        if params.separation_factor is not None:
+            cap = int(np.ceil(params.separation_factor * (labels.max() + 1)))
+        labels = separate(topo, labels, params.alpha, max_patches=cap)
     if params.relabel:
         labels = relabel_boundaries(topo, labels)
     return enforce_connectivity(topo, labels, params.fragment_frac)

@@ -42,6 +42,8 @@ class VSAParams:
         the worst region; kept only when the energy drops).
     merge_angle_deg : (§3.3.1 a) merge adjacent patches whose proxies differ by less; None disables.
     alpha : (§3.3.1 b, Eq. 1-2) split patches whose normal variance exceeds it; None disables.
+    separation_factor : cap the alpha separation at this many times the patch count before it
+        (worst patches split first); None splits until every patch is below alpha.
     relabel : (§3.3.1 c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
     smooth : run Alg. 1 at the end (the pipeline normally calls
         :func:`swfg.patches.smooth_boundaries` itself, after feature extraction).
@@ -60,6 +62,7 @@ class VSAParams:
     max_teleports: int = 4
     merge_angle_deg: float | None = 10.0
     alpha: float | None = 0.03
+    separation_factor: float | None = None
     relabel: bool = True
     smooth: bool = False
     fragment_frac: float = 0.25
@@ -76,6 +79,8 @@ class VSAParams:
             raise ValueError("max_iter, step, n0 and patience must be >= 1")
         if self.alpha is not None and not self.alpha > 0:
             raise ValueError(f"alpha must be > 0 or None, got {self.alpha}")
+        if self.separation_factor is not None and not self.separation_factor >= 1:
+            raise ValueError(f"separation_factor must be >= 1 or None, got {self.separation_factor}")
         if self.merge_angle_deg is not None and not 0 <= self.merge_angle_deg < 90:
             raise ValueError(f"merge_angle_deg must be in [0, 90), got {self.merge_angle_deg}")
 

@@ -100,6 +100,28 @@ def test_separation_brings_every_patch_under_alpha(mesh, alpha):
     assert len(np.unique(np.c_[out, labels], axis=0)) == out.max() + 1
 
 
+@pytest.mark.parametrize("cap", [4, 6, 9])
+def test_bounded_separation_splits_worst_first_up_to_the_cap(cap):
+    topo = MESHES["icosphere"]()
+    labels, _, _ = vsa.vsa(topo, 3)
+    out = patches.separate(topo, labels, 0.01, max_patches=cap)
+    assert_valid(topo, out)
+    assert out.max() + 1 == cap  # the sphere has more to split than any of these caps allow
+    assert len(np.unique(np.c_[out, labels], axis=0)) == out.max() + 1
+    # the first split goes to the patch with the largest area-weighted excess
+    a = patches.normal_variance(topo, labels)
+    area = np.bincount(labels, weights=topo.face_areas)
+    worst = int(np.argmax(area * np.where(a > 0.01, a, 0)))
+    assert len(np.unique(out[labels == worst])) >= 2
+
+
+def test_separation_factor_bounds_partition():
+    topo = MESHES["icosphere"]()
+    free = vsa.partition(topo, 4, vsa.VSAParams(alpha=0.01, separation_factor=None))
+    capped = vsa.partition(topo, 4, vsa.VSAParams(alpha=0.01, separation_factor=1.5))
+    assert free.n_patches > 6 and capped.n_patches <= 6
+
+
 # --------------------------------------------------------------------------------------------
 # (c) boundary relabelling
 

@@ -1,0 +1,249 @@
+"""Endpoint extension of feature curves (paper §3.3.3–3.3.4, Eq. 12–14; DESIGN.md §5.8).
+
+From every open endpoint of a kept feature curve a walk over mesh vertices adds, step by step,
+the one-ring neighbour that scores best under the weight function of Eq. 12
+
+    F = λ L_cur + (1 − λ) L_ang
+
+* ``L_cur`` (Eq. 13) — the candidate's curvature normalised within its own closed one-ring,
+  ``(k(c) − min_ring) / (max_ring − min_ring)`` with ``k = max(|k_max|, |k_min|)``: 1 for the
+  ring's most curved vertex. The paper writes Eq. 13 as the distance *from* the ring's highest
+  value; it is flipped here so that, like ``L_ang``, larger is better (otherwise the search would
+  run away from the weak features it is meant to follow).
+* ``L_ang`` (Eq. 14) — the cosine between the step and the curve's mean end tangent ``t_avg``
+  (mean unit direction over the last ``tangent_length`` of the curve), updated as the walk goes
+  (an exponential mean of the steps, kept in the tangent plane) so an extension can follow a
+  curved surface.
+
+A walk stops when it reaches a *target*: a patch-boundary vertex, a vertex of another feature
+curve, a vertex of its own curve farther than ``max_length`` along it (closing a loop), or a
+vertex of an extension accepted before it. A target in the ring that is not behind the walk
+(cos > -0.2) is taken at once: joining is the point of the extension ("only by extending the
+end point to close the curve can a complete wireframe be formed", §3.3.3). A walk that has not
+joined after ``max_length`` (or is boxed in by its own path) is dropped.
+
+All walkers advance together, one vectorised step per iteration; the only sequential part (an
+extension accepted earlier becomes a target for later ones) is resolved afterwards on the
+finished paths, which is exact because mesh-edge paths on a manifold cannot cross without
+sharing a vertex.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: how many of the walker's last path vertices are excluded as candidates (short loops);
+#: longer loops are caught when the paths are resolved.
+_RECENT = 8
+
+
+@dataclass
+class Extension:
+    """One endpoint's extension.
+
+    Attributes
+    ----------
+    curve : index of the extended curve in the input list
+    end : 0 when ``curves[curve][0]`` was extended, 1 for ``curves[curve][-1]``
+    vertices : (k,) int64 path from the endpoint (first) to where the walk stopped (last)
+    joined : the walk reached a target (only joined extensions belong in a wireframe)
+    length : path length
+    """
+
+    curve: int
+    end: int
+    vertices: np.ndarray
+    joined: bool
+    length: float
+
+
+def neighbour_table(topo) -> np.ndarray:
+    """(n, D) int64 one-ring of every vertex padded with -1, ``D`` the maximum valence."""
+    A = topo.vertex_adjacency
+    deg = np.diff(A.indptr)
+    n = len(deg)
+    T = np.full((n, max(int(deg.max()), 1)), -1, dtype=np.int64)
+    rows = np.repeat(np.arange(n), deg)
+    T[rows, np.arange(len(A.indices)) - A.indptr[rows]] = A.indices
+    return T
+
+
+def curvature_term(topo, k: np.ndarray) -> np.ndarray:
+    """(n,) ``L_cur`` of Eq. 13 (flipped, see module doc) for every vertex.
+
+    Parameters
+    ----------
+    topo : swfg.mesh.Topology
+    k : (n,) per-vertex curvature magnitude, e.g. ``max(|k_max|, |k_min|)``
+
+    Returns
+    -------
+    (n,) in [0, 1]; 0 where the closed one-ring is uniform (no curvature cue there).
+    """
+    k = np.asarray(k, dtype=np.float64)
+    A = topo.vertex_adjacency
+    has = np.diff(A.indptr) > 0
+    vals = k[A.indices]
+    lo, hi = k.copy(), k.copy()
+    starts = A.indptr[:-1][has]
+    if len(starts):
+        lo[has] = np.minimum(lo[has], np.minimum.reduceat(vals, starts))
+        hi[has] = np.maximum(hi[has], np.maximum.reduceat(vals, starts))
+    span = hi - lo
+    ok = span > 1e-12 * max(float(np.abs(k).max(initial=0.0)), 1e-300)
+    return np.where(ok, (k - lo) / np.where(ok, span, 1.0), 0.0)
+
+
+def end_tangent(P: np.ndarray, chain: np.ndarray, tangent_length: float) -> np.ndarray:
+    """(3,) unit mean direction of the last ``tangent_length`` of ``chain``, pointing out of
+    ``chain[-1]`` (at least one segment is always used)."""
+    seg = P[chain[1:]] - P[chain[:-1]]
+    ln = np.linalg.norm(seg, axis=1)
+    rev = np.cumsum(ln[::-1])
+    m = int(np.searchsorted(rev, tangent_length)) + 1  # segments covering tangent_length
+    s = seg[::-1][:m] / np.maximum(ln[::-1][:m], 1e-300)[:, None]
+    t = s.sum(axis=0)
+    nt = np.linalg.norm(t)
+    return t / nt if nt > 0 else s[0]
+
+
+def _arc_from_ends(P, chain):
+    seg = np.linalg.norm(P[chain[1:]] - P[chain[:-1]], axis=1)
+    s = np.r_[0.0, np.cumsum(seg)]
+    return s, s[-1] - s
+
+
+def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: float = 0.1,
+                     tangent_length: float = 0.02, normals=None) -> list[Extension]:
+    """Extend the open endpoints of ``curves`` by the best-first walk of Eq. 12–14.
+
+    Parameters
+    ----------
+    topo : swfg.mesh.Topology
+    curves : list of (k_i,) int vertex chains (mesh-edge paths); closed chains and single
+        vertices are not extended
+    k : (n,) per-vertex curvature magnitude used by ``L_cur``
+    targets : (n,) bool, vertices the walks may join (patch boundaries, mesh boundary)
+    lam : λ of Eq. 12, weight of the curvature term (0 = follow the tangent only)
+    max_length : length cap of one extension (same units as the mesh)
+    tangent_length : length of curve over which the end tangent ``t_avg`` is averaged
+    normals : (n, 3) unit normals for keeping the tangent in the tangent plane
+        (default ``topo.vertex_normals``)
+
+    Returns
+    -------
+    list of Extension, one per walked endpoint (joined or dropped), in curve/end order. Joined
+    extensions never share a vertex except where one joins another; an endpoint reached by an
+    earlier extension comes back joined with the one-vertex path ``[endpoint]``.
+    """
+    if not 0.0 <= lam <= 1.0:
+        raise ValueError(f"lambda must be in [0, 1], got {lam}")
+    P = topo.V
+    n = len(P)
+    N = topo.vertex_normals if normals is None else np.asarray(normals, dtype=np.float64)
+    targets = np.asarray(targets, dtype=bool)
+    Lcur = curvature_term(topo, k)
+    chains = [np.asarray(c, dtype=np.int64) for c in curves]
+
+    # owner: the curve a vertex lies on (-1 none, -2 several: a feature junction, a target for all);
+    # arc[e][v]: distance along the owning curve from its end e, for the self-join rule
+    owner = np.full(n, -1, dtype=np.int64)
+    arc = np.zeros((2, n))
+    for i, c in enumerate(chains):
+        cv = np.unique(c)
+        owner[cv] = np.where(owner[cv] == -1, i, -2)
+        s0, s1 = _arc_from_ends(P, c)
+        arc[0, c], arc[1, c] = s0, s1
+
+    # walkers: one per open endpoint not already on a target
+    starts, cids, ends, tans = [], [], [], []
+    for i, c in enumerate(chains):
+        if len(c) < 2 or c[0] == c[-1]:
+            continue
+        for e, (v, ch) in enumerate(((c[0], c[::-1]), (c[-1], c))):
+            if targets[v] or owner[v] == -2:
+                continue
+            starts.append(v)
+            cids.append(i)
+            ends.append(e)
+            tans.append(end_tangent(P, ch, tangent_length))
+    W = len(starts)
+    if W == 0:
+        return []
+    cid = np.asarray(cids, dtype=np.int64)
+    end = np.asarray(ends, dtype=np.int64)
+    t = np.asarray(tans, dtype=np.float64)
+    Nbr = neighbour_table(topo)
+    mean_edge = float(topo.edge_lengths.mean())
+    n_steps = int(min(np.ceil(3.0 * max_length / max(mean_edge, 1e-300)) + 2, 5000))
+    path = np.full((W, n_steps + 1), -1, dtype=np.int64)
+    path[:, 0] = starts
+    length = np.zeros(W)
+    joined = np.zeros(W, dtype=bool)
+    active = np.ones(W, dtype=bool)
+    steps = np.zeros(W, dtype=np.int64)
+    for step in range(1, n_steps + 1):
+        a = np.flatnonzero(active)
+        if len(a) == 0:
+            break
+        cur = path[a, step - 1]
+        cand = Nbr[cur]  # (A, D)
+        valid = cand >= 0
+        cs = np.where(valid, cand, 0)
+        mine = owner[cs] == cid[a, None]
+        own_far = mine & (arc[end[a, None], cs] > max_length)
+        lo = max(0, step - _RECENT)
+        recent = (cand[:, :, None] == path[a, None, lo:step]).any(axis=2)
+        blocked = ~valid | (mine & ~own_far) | recent
+        is_t = (targets[cs] | (owner[cs] == -2) | ((owner[cs] >= 0) & ~mine) | own_far) & ~blocked
+        d = P[cs] - P[cur][:, None, :]
+        el = np.linalg.norm(d, axis=2)
+        d /= np.maximum(el, 1e-300)[..., None]
+        lang = np.einsum("adk,ak->ad", d, t[a])
+        score = lam * Lcur[cs] + (1.0 - lam) * lang  # Eq. 12
+        score[blocked] = -np.inf
+        fwd_t = is_t & (lang > -0.2)  # not backwards: side-on counts as reaching it
+        has_t = fwd_t.any(axis=1)
+        choice = np.where(has_t, np.argmax(np.where(fwd_t, score, -np.inf), axis=1), np.argmax(score, axis=1))
+        r = np.arange(len(a))
+        dead = ~np.isfinite(score[r, choice])
+        nxt = cand[r, choice]
+        go = ~dead
+        path[a[go], step] = nxt[go]
+        steps[a[go]] = step
+        length[a[go]] += el[r, choice][go]
+        hit = go & is_t[r, choice]
+        joined[a[hit]] = True
+        # t_avg^+: exponential mean of the steps over ~tangent_length, kept tangent to the surface
+        w = (el[r, choice] / max(tangent_length, 1e-300))[:, None]
+        tn = t[a] + w * d[r, choice]
+        nn = N[np.where(go, nxt, cur)]
+        tn -= np.einsum("ak,ak->a", tn, nn)[:, None] * nn
+        norm = np.linalg.norm(tn, axis=1, keepdims=True)
+        t[a] = np.where(norm > 1e-12, tn / np.maximum(norm, 1e-300), t[a])
+        stop = dead | hit | (length[a] >= max_length)
+        active[a[stop]] = False
+
+    # sequential resolution: an accepted extension is a target for the ones after it
+    taken = np.zeros(n, dtype=bool)
+    out = []
+    for w in range(W):
+        p = path[w, : steps[w] + 1]
+        if taken[p[0]]:  # an extension accepted earlier already ends at this endpoint
+            out.append(Extension(curve=int(cid[w]), end=int(end[w]), vertices=p[:1], joined=True, length=0.0))
+            continue
+        ok = bool(joined[w])
+        if len(p) > 1:
+            hit_dyn = np.flatnonzero(taken[p[1:]])
+            if len(hit_dyn):
+                p, ok = p[: hit_dyn[0] + 2], True
+        # a loop back onto its own path (beyond the recent window) makes the path non-simple
+        if len(np.unique(p)) < len(p):
+            ok = False
+        seg = np.linalg.norm(P[p[1:]] - P[p[:-1]], axis=1).sum() if len(p) > 1 else 0.0
+        ok = ok and len(p) > 1
+        if ok:
+            taken[p] = True
+        out.append(Extension(curve=int(cid[w]), end=int(end[w]), vertices=p, joined=ok, length=float(seg)))
+    return out

@@ -1,0 +1,373 @@
+"""Merging patch boundaries and feature curves into one wireframe graph (DESIGN.md §5.10).
+
+Steps:
+
+1. *Near-duplicate removal.* Chains are ranked — patch boundaries first, then feature chains by
+   strength. A vertex of a chain is *near* when a vertex of a higher-ranked, kept chain lies
+   within ``tol`` (Euclidean, with compatible normals so the two sides of a thin wall do not
+   match). A run of near vertices at least ``min_run`` long runs *along* the other chain (a
+   crest line on a fillet doubling the boundary through it): it is dropped, and each piece left
+   is reconnected to the chain it doubled by the shortest mesh path to the nearest vertex there.
+   Shorter near runs are where a curve meets another and are kept. Gaps of at most ``tol``
+   between near stretches are closed first, so a curve hovering at about ``tol`` counts as near.
+2. *One graph.* The union of the kept mesh edges (each edge once; an edge on a boundary and a
+   feature is a boundary edge), chained with :func:`swfg.graph.chains`, so curves meet only at
+   endpoints.
+3. *Split* at junctions (degree ≠ 2, by the chaining) and at corners: vertices where the curve
+   turns by at least ``corner_angle`` over a window (non-maximum suppressed along the curve).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from . import graph
+from .wireframe import KINDS, Curve
+
+#: kind codes, in order of precedence when one mesh edge is claimed by several chains
+BOUNDARY, FEATURE, EXTENSION = 0, 1, 2
+
+
+@dataclass
+class Chain:
+    """A candidate curve for the merge.
+
+    Attributes
+    ----------
+    vertices : (k,) int64 mesh-edge path
+    edge_kind : (k-1,) int codes (:data:`FEATURE` or :data:`EXTENSION`) of its edges
+    strength : ranking key (higher wins when two chains double each other)
+    """
+
+    vertices: np.ndarray
+    edge_kind: np.ndarray
+    strength: float = 0.0
+
+
+@dataclass
+class MergeResult:
+    curves: list
+    stats: dict = field(default_factory=dict)
+
+
+def patch_boundary_mask(topo, labels) -> np.ndarray:
+    """(e,) bool: edges between faces of different patches, and open mesh-boundary edges."""
+    ef = topo.edge_faces
+    lab = np.asarray(labels)
+    inner = ef[:, 1] >= 0
+    return np.where(inner, lab[ef[:, 0]] != lab[np.maximum(ef[:, 1], 0)], True)
+
+
+def patch_boundary_edges(topo, labels) -> np.ndarray:
+    """(b, 2) mesh edges between faces of different patches, plus open mesh-boundary edges."""
+    return topo.edges[patch_boundary_mask(topo, labels)]
+
+
+def edge_graph(topo) -> sp.csr_matrix:
+    """(n, n) symmetric CSR of edge lengths (for shortest mesh paths)."""
+    e, w, n = topo.edges, topo.edge_lengths, len(topo.V)
+    return sp.csr_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+
+
+def chain_steps(chains) -> tuple[np.ndarray, np.ndarray]:
+    """All consecutive vertex pairs of a list of vertex chains at once.
+
+    Returns
+    -------
+    steps : (s, 2) int64, the chains' steps in order
+    owner : (s,) int64 index of the chain each step belongs to
+    """
+    lens = np.fromiter((len(c) for c in chains), dtype=np.int64, count=len(chains))
+    if lens.sum() == 0:
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    cat = np.concatenate([np.asarray(c, dtype=np.int64) for c in chains])
+    owner = np.repeat(np.arange(len(chains)), lens)
+    inside = owner[1:] == owner[:-1]  # pairs that do not straddle two chains
+    return np.stack([cat[:-1][inside], cat[1:][inside]], axis=1), owner[:-1][inside]
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Inclusive index ranges of the True runs of a 1-D bool array."""
+    if not mask.any():
+        return []
+    d = np.diff(np.r_[0, mask.astype(np.int8), 0])
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1))
+
+
+def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None):
+    """Drop the stretches of ``chains`` that run within ``tol`` of a higher-ranked curve.
+
+    Parameters
+    ----------
+    topo : swfg.mesh.Topology
+    boundary_vertices : (b,) int vertices of the patch-boundary network (rank above all chains)
+    chains : list of Chain
+    tol : distance below which two curves count as the same curve
+    min_run : shortest near stretch that counts as doubling (default ``3 * tol``)
+    normals : (n, 3) unit normals (default ``topo.vertex_normals``)
+
+    Returns
+    -------
+    pieces : list of ``(vertices, edge_kind)`` kept stretches, with the reconnection paths
+        appended to the pieces' cut ends (edges of kind of the neighbouring chain edge)
+    stats : ``{"n_duplicate_runs": .., "n_chains_dropped": .., "n_reconnections": ..}``
+    """
+    P = topo.V
+    N = topo.vertex_normals if normals is None else normals
+    min_run = 3.0 * tol if min_run is None else min_run
+    stats = {"n_duplicate_runs": 0, "n_chains_dropped": 0, "n_reconnections": 0}
+    if not chains:
+        return [], stats
+    B = np.unique(np.asarray(boundary_vertices, dtype=np.int64))
+    Q = np.concatenate([c.vertices for c in chains])
+    qchain = np.repeat(np.arange(len(chains)), [len(c.vertices) for c in chains])
+    qstart = np.r_[0, np.cumsum([len(c.vertices) for c in chains])]
+    # nearest boundary vertex on the same side (normals agree) within tol
+    bpartner = np.full(len(Q), -1, dtype=np.int64)
+    if len(B):
+        kq = min(4, len(B))
+        dist, idx = cKDTree(P[B]).query(P[Q], k=kq, distance_upper_bound=tol)
+        dist, idx = dist.reshape(len(Q), kq), idx.reshape(len(Q), kq)
+        ok = np.isfinite(dist)
+        cand = B[np.where(ok, idx, 0)]
+        ok &= np.einsum("qj,qkj->qk", N[Q], N[cand]) > 0
+        first = np.argmax(ok, axis=1)
+        has = ok[np.arange(len(Q)), first]
+        bpartner[has] = cand[np.arange(len(Q)), first][has]
+    # chain-vs-chain pairs of occurrences within tol, different chains, same side
+    pairs = cKDTree(P[Q]).query_pairs(tol, output_type="ndarray")
+    if len(pairs):
+        pairs = pairs[qchain[pairs[:, 0]] != qchain[pairs[:, 1]]]
+        pairs = pairs[np.einsum("ij,ij->i", N[Q[pairs[:, 0]]], N[Q[pairs[:, 1]]]) > 0]
+        pairs = np.r_[pairs, pairs[:, ::-1]]
+        pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]  # rows of one chain are contiguous
+    order = np.argsort([-c.strength for c in chains], kind="stable")
+    rank = np.empty(len(chains), dtype=np.int64)
+    rank[order] = np.arange(len(chains))
+    alive = np.zeros(len(Q), dtype=bool)
+    pieces, connect = [], []  # connect: (piece index, at_start, from vertex, to vertex)
+    for ci in order:
+        c = chains[ci]
+        o0, o1 = qstart[ci], qstart[ci + 1]
+        partner = bpartner[o0:o1].copy()
+        if len(pairs):
+            sel = pairs[np.searchsorted(pairs[:, 0], o0):np.searchsorted(pairs[:, 0], o1)]
+            sel = sel[alive[sel[:, 1]] & (rank[qchain[sel[:, 1]]] < rank[ci])]
+            free = partner[sel[:, 0] - o0] < 0
+            partner[sel[free, 0] - o0] = Q[sel[free, 1]]
+        near = partner >= 0
+        if near.all():  # lies within tol of kept curves everywhere: adds nothing, however short
+            stats["n_chains_dropped"] += 1
+            continue
+        seg = np.linalg.norm(P[c.vertices[1:]] - P[c.vertices[:-1]], axis=1)
+        # a curve hovering at about tol flickers in and out: close gaps no longer than tol
+        for g0, g1 in _runs(~near):
+            if g0 > 0 and g1 < len(near) - 1 and seg[g0 - 1:g1 + 1].sum() <= tol:
+                near[g0:g1 + 1] = True
+        keep_e = np.ones(len(seg), dtype=bool)  # edge j joins vertices j and j+1
+        cuts = {}  # vertex index where a kept piece ends at a dropped run -> partner vertex
+        for i0, i1 in _runs(near):
+            if seg[i0:i1].sum() < min_run:
+                continue  # a meeting, not a doubling
+            stats["n_duplicate_runs"] += 1
+            keep_e[i0:i1] = False
+            if i0 > 0:
+                cuts[i0] = partner[i0]
+            if i1 < len(seg):
+                cuts[i1] = partner[i1]
+        if not keep_e.any():
+            stats["n_chains_dropped"] += 1
+            continue
+        for e0, e1 in _runs(keep_e):
+            pieces.append((c.vertices[e0:e1 + 2], np.asarray(c.edge_kind[e0:e1 + 1])))
+            alive[o0 + e0:o0 + e1 + 2] = True
+            if e0 in cuts:
+                connect.append((len(pieces) - 1, True, c.vertices[e0], cuts[e0]))
+            if e1 + 1 in cuts:
+                connect.append((len(pieces) - 1, False, c.vertices[e1 + 1], cuts[e1 + 1]))
+    # reconnect cut ends to the curve they doubled by the shortest mesh path
+    if connect:
+        src = np.unique([s for _, _, s, _ in connect])
+        G = edge_graph(topo)
+        limit = 4.0 * tol + float(topo.edge_lengths.max())
+        pred = {}
+        for b in range(0, len(src), 32):  # batches: each row is a dense (n,) array
+            _, pr = dijkstra(G, indices=src[b:b + 32], limit=limit, return_predecessors=True)
+            pred.update({int(s): pr[i] for i, s in enumerate(src[b:b + 32])})
+        for pi, at_start, s, t_ in connect:
+            pr = pred[int(s)]
+            route = [int(t_)]
+            while route[-1] != s and pr[route[-1]] >= 0:
+                route.append(int(pr[route[-1]]))
+            if route[-1] != s:
+                continue  # unreachable within the limit: leave the end open (reported in stats)
+            route = np.asarray(route[::-1], dtype=np.int64)  # s ... t
+            verts, kinds = pieces[pi]
+            k = np.full(len(route) - 1, kinds[0] if at_start else kinds[-1])
+            if at_start:
+                pieces[pi] = (np.r_[route[::-1], verts[1:]], np.r_[k, kinds])
+            else:
+                pieces[pi] = (np.r_[verts, route[1:]], np.r_[kinds, k])
+            stats["n_reconnections"] += 1
+    return pieces, stats
+
+
+def corner_indices(P, chains, angle_deg=60.0, window=0.02) -> list[np.ndarray]:
+    """Corners of each chain: interior vertices where the direction over ``window`` before and
+    after turns by ≥ ``angle_deg``, keeping the local maximum within ``window``. Closed chains
+    (``verts[0] == verts[-1]``) include the wrap-around; their corners may include index 0.
+
+    Parameters
+    ----------
+    P : (n, 3) vertex positions
+    chains : list of ``(verts, closed)``
+
+    Returns
+    -------
+    list of sorted int64 index arrays into each chain's ``verts``
+    """
+    out = [np.empty(0, dtype=np.int64) for _ in chains]
+    # all chains in one array; closed ones tripled for the wrap-around, and arc length jumping by
+    # more than the window between chains so no look-up reaches into a neighbouring chain
+    seqs, own, centre = [], [], []
+    for i, (v, closed) in enumerate(chains):
+        body = v[:-1] if closed else v
+        k = len(body)
+        if k < 3:
+            continue
+        seqs.append(np.concatenate([body] * 3) if closed else body)
+        own.append(np.full(len(seqs[-1]), i))
+        mid = np.zeros(len(seqs[-1]), dtype=bool)
+        mid[k:2 * k] = closed
+        mid[1:k - 1] |= not closed
+        centre.append(mid)
+    if not seqs:
+        return out
+    seq, own, centre = np.concatenate(seqs), np.concatenate(own), np.concatenate(centre)
+    X = P[seq]
+    step = np.linalg.norm(np.diff(X, axis=0), axis=1)
+    new_chain = own[1:] != own[:-1]
+    step[new_chain] = 4.0 * window + 1.0
+    s = np.r_[0.0, np.cumsum(step)]
+    first = np.r_[0, np.flatnonzero(new_chain) + 1]
+    lo_b = np.repeat(first, np.diff(np.r_[first, len(seq)]))
+    hi_b = np.repeat(np.r_[first[1:], len(seq)] - 1, np.diff(np.r_[first, len(seq)]))
+    idx = np.flatnonzero(centre)
+    back = np.maximum(np.searchsorted(s, s[idx] - window, side="right") - 1, lo_b[idx])
+    fwd = np.minimum(np.searchsorted(s, s[idx] + window, side="left"), hi_b[idx])
+    a, b = X[idx] - X[back], X[fwd] - X[idx]
+    cosang = np.einsum("ij,ij->i", a, b) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+    ang = np.full(len(seq), -1.0)
+    ang[idx] = np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0)))
+    cand = idx[ang[idx] >= angle_deg]
+    picked = {}
+    for j in cand[np.argsort(-ang[cand], kind="stable")]:  # strongest first: non-maximum suppression
+        i = int(own[j])
+        mine = picked.setdefault(i, [])
+        if all(abs(s[j] - s[o]) > window for o in mine):
+            mine.append(j)
+    for i, js in picked.items():
+        v, closed = chains[i]
+        k = len(v) - 1 if closed else len(v)
+        off = first[np.searchsorted(first, js[0], side="right") - 1]
+        loc = np.asarray(js, dtype=np.int64) - off
+        out[i] = np.unique(loc % k if closed else loc)
+    return out
+
+
+def split_at(verts, closed, cut) -> list[np.ndarray]:
+    """Split a chain at the given interior indices (a closed chain is first rotated to start at
+    its first cut)."""
+    cut = np.asarray(cut, dtype=np.int64)
+    if len(cut) == 0:
+        return [verts]
+    if closed:
+        ring = verts[:-1]
+        ring = np.r_[ring[cut[0]:], ring[:cut[0]]]
+        cut = cut - cut[0]
+        verts = np.r_[ring, ring[:1]]
+        cut = cut[1:]
+    bounds = np.r_[0, cut, len(verts) - 1]
+    return [verts[a:b + 1] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
+def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.0, corner_window=0.02,
+                    normals=None) -> MergeResult:
+    """Patch boundaries of ``labels`` + ``chains`` → list of :class:`~swfg.wireframe.Curve`.
+
+    Parameters
+    ----------
+    topo : swfg.mesh.Topology
+    labels : (m,) patch label per face
+    chains : list of Chain (feature curves with their joined extensions)
+    tol, min_run : near-duplicate tolerance and shortest doubled run (see
+        :func:`remove_near_duplicates`)
+    corner_angle, corner_window : corner detection (see :func:`corner_indices`)
+
+    Returns
+    -------
+    MergeResult with the curves (kind by the majority of their edges' length, ``sharp`` unset)
+    and merge statistics.
+    """
+    Eb = patch_boundary_edges(topo, labels)
+    pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals)
+    steps, _ = chain_steps([v for v, _ in pieces])
+    E = np.concatenate([Eb, steps]).astype(np.int64)
+    code = np.concatenate([np.full(len(Eb), BOUNDARY)] + [np.asarray(k, dtype=np.int64) for _, k in pieces])
+    eid = topo.edge_ids(E)
+    if (eid < 0).any():
+        bad = E[np.flatnonzero(eid < 0)[0]]
+        raise ValueError(f"merge: curve step {bad.tolist()} is not a mesh edge")
+    # one kind per mesh edge: the one of highest precedence
+    edge_code = np.full(len(topo.edges), 99, dtype=np.int64)
+    np.minimum.at(edge_code, eid, code)
+    used = np.flatnonzero(edge_code < 99)
+    P = topo.V
+    chained = graph.chains(topo.edges[used])
+    cuts = corner_indices(P, chained, corner_angle, corner_window)
+    n_corners = int(sum(len(c) for c in cuts))
+    # a loop through a junction must keep the junction as its ends (curves meet only at endpoints)
+    deg = np.bincount(topo.edges[used].ravel(), minlength=len(P))
+    cuts = [np.union1d(c, [0]).astype(np.int64) if closed and deg[v[0]] != 2 and len(c) else c
+            for (v, closed), c in zip(chained, cuts)]
+    parts = [part for (verts, closed), cut in zip(chained, cuts) for part in split_at(verts, closed, cut)]
+    # kind of each part: the kind holding most of its length
+    curves = []
+    if parts:
+        steps, owner = chain_steps(parts)
+        ids = topo.edge_ids(steps)
+        w = np.zeros((len(parts), 3))
+        np.add.at(w, (owner, edge_code[ids]), topo.edge_lengths[ids])
+        kinds = np.argmax(w, axis=1)
+        curves = [Curve(q, kind=KINDS[int(k)]) for q, k in zip(parts, kinds)]
+    stats["n_corners"] = n_corners
+    return MergeResult(curves=curves, stats=stats)
+
+
+def invariant_violations(curves, topo) -> list[str]:
+    """What is wrong with a curve set, as messages (empty when every invariant holds):
+    every curve a mesh-edge path with ≥ 2 vertices; no repeated vertex except a closed loop's
+    ends; curves meet only at endpoints (an interior vertex belongs to one curve only, once)."""
+    problems = []
+    interior_count = np.zeros(len(topo.V), dtype=np.int64)
+    end_count = np.zeros(len(topo.V), dtype=np.int64)
+    for i, c in enumerate(curves):
+        v = c.vertices
+        if len(v) < 2:
+            problems.append(f"curve {i}: fewer than 2 vertices")
+            continue
+        if (topo.edge_ids(c.edges) < 0).any():
+            problems.append(f"curve {i}: not a mesh-edge path")
+        body = v[:-1] if v[0] == v[-1] else v
+        if len(np.unique(body)) < len(body):
+            problems.append(f"curve {i}: repeated vertex")
+        np.add.at(interior_count, v[1:-1], 1)
+        np.add.at(end_count, [v[0], v[-1]], 1)
+    bad = np.flatnonzero((interior_count > 1) | ((interior_count > 0) & (end_count > 0)))
+    if len(bad):
+        problems.append(f"{len(bad)} vertices where curves meet away from their endpoints, e.g. {bad[:5].tolist()}")
+    return problems

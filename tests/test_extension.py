@@ -1,0 +1,130 @@
+"""Endpoint extension (swfg.extension, Eq. 12–14) on a flat grid with synthetic curvature."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swfg.extension import curvature_term, end_tangent, extend_endpoints, neighbour_table
+from swfg.mesh import Topology, validate
+
+
+def grid(n=40):
+    """Unit square, (n+1)² vertices, every quad split along the same diagonal; vertex (i, j) at
+    (i/n, j/n) has id i*(n+1)+j."""
+    t = np.linspace(0.0, 1.0, n + 1)
+    u, v = np.meshgrid(t, t, indexing="ij")
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    p, q, r, s = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    F = np.vstack([np.c_[p, q, r], np.c_[p, r, s]])
+    V, F, _ = validate(np.c_[u.ravel(), v.ravel(), np.zeros(u.size)], F, "grid")
+    return Topology(V, F), idx
+
+
+def row(idx, j, i0, i1):
+    """Vertices (i, j) for i = i0..i1: a mesh-edge path along x."""
+    return idx[i0:i1 + 1, j]
+
+
+def test_neighbour_table_matches_adjacency():
+    topo, _ = grid(6)
+    T = neighbour_table(topo)
+    for v in (0, 10, 24):
+        assert sorted(T[v][T[v] >= 0]) == sorted(topo.one_ring(v))
+
+
+def test_curvature_term_is_one_at_ring_maximum_and_in_range():
+    topo, idx = grid(10)
+    k = np.zeros(len(topo.V))
+    k[idx[5, 5]] = 2.0
+    L = curvature_term(topo, k)
+    assert L[idx[5, 5]] == 1.0
+    assert ((0 <= L) & (L <= 1)).all()
+    assert L[idx[5, 4]] == 0.0  # its ring holds the peak: it is the ring's minimum
+    assert (L[k == 0] == 0).all()
+
+
+def test_end_tangent_points_out_of_the_end():
+    topo, idx = grid(10)
+    t = end_tangent(topo.V, row(idx, 5, 2, 6), 0.2)
+    assert np.allclose(t, [1, 0, 0])
+
+
+def test_direction_only_extension_goes_straight_and_joins_a_boundary():
+    topo, idx = grid(40)
+    curve = row(idx, 20, 8, 16)  # x = 0.2 .. 0.4 at y = 0.5
+    targets = np.zeros(len(topo.V), bool)
+    targets[idx[32, :]] = True  # a "patch boundary" at x = 0.8
+    targets[idx[0, :]] = True  # and at x = 0
+    k = np.zeros(len(topo.V))
+    ext = extend_endpoints(topo, [curve], k, targets, lam=0.0, max_length=0.5, tangent_length=0.05)
+    by_end = {e.end: e for e in ext}
+    assert by_end[1].joined and by_end[0].joined
+    assert np.array_equal(by_end[1].vertices, row(idx, 20, 16, 32))
+    assert by_end[1].length == pytest.approx(0.4)
+    assert np.array_equal(by_end[0].vertices, row(idx, 20, 0, 8)[::-1])
+
+
+def test_extension_longer_than_the_cap_is_dropped():
+    topo, idx = grid(40)
+    curve = row(idx, 20, 8, 16)
+    targets = np.zeros(len(topo.V), bool)
+    targets[idx[32, :]] = True
+    ext = extend_endpoints(topo, [curve], np.zeros(len(topo.V)), targets, lam=0.0, max_length=0.3)
+    e1 = next(e for e in ext if e.end == 1)
+    assert not e1.joined
+    assert e1.length >= 0.3 - 1e-9
+    # nothing to reach at x = 0 within the cap either
+    assert not next(e for e in ext if e.end == 0).joined
+
+
+def test_curvature_term_pulls_the_extension_along_a_weak_feature():
+    """A weak ridge turning 45° off the curve's direction: with λ large the walk follows it, with
+    λ = 0 it goes straight on."""
+    topo, idx = grid(40)
+    curve = row(idx, 10, 4, 12)  # ends at (0.3, 0.25)
+    P = topo.V
+    # ridge along the diagonal from the endpoint: x - y = 0.05, for x >= 0.3
+    d = np.abs((P[:, 0] - P[:, 1]) - 0.05) / np.sqrt(2)
+    k = np.where(P[:, 0] >= 0.3, np.exp(-(d / 0.02) ** 2), 0.0)
+    targets = np.zeros(len(topo.V), bool)
+    targets[idx[:, 40]] = True  # top edge y = 1
+    targets[idx[40, :]] = True  # right edge x = 1
+    follow = next(e for e in extend_endpoints(topo, [curve], k, targets, lam=0.8, max_length=1.2) if e.end == 1)
+    straight = next(e for e in extend_endpoints(topo, [curve], k, targets, lam=0.0, max_length=1.2) if e.end == 1)
+    assert follow.joined and straight.joined
+    on_ridge = d[follow.vertices] < 0.03
+    assert on_ridge.mean() > 0.9
+    assert np.allclose(P[straight.vertices, 1], 0.25)  # straight on along y = 0.25
+
+
+def test_two_curves_facing_each_other_join_and_paths_are_simple():
+    topo, idx = grid(40)
+    a = row(idx, 20, 4, 14)
+    b = row(idx, 20, 26, 36)
+    targets = np.zeros(len(topo.V), bool)
+    ext = extend_endpoints(topo, [a, b], np.zeros(len(topo.V)), targets, lam=0.0, max_length=0.5)
+    a1 = next(e for e in ext if e.curve == 0 and e.end == 1)
+    b0 = next(e for e in ext if e.curve == 1 and e.end == 0)
+    assert a1.joined and b0.joined
+    # a's extension reaches b's endpoint; b's endpoint then needs nothing more
+    assert a1.vertices[-1] == b[0]
+    assert len(b0.vertices) == 1
+    for e in ext:
+        assert len(np.unique(e.vertices)) == len(e.vertices)
+        if len(e.vertices) > 1:
+            assert (topo.edge_ids(np.stack([e.vertices[:-1], e.vertices[1:]], 1)) >= 0).all()
+
+
+def test_endpoint_already_on_a_target_and_closed_curves_are_not_extended():
+    topo, idx = grid(20)
+    curve = row(idx, 10, 5, 10)
+    loop = np.r_[idx[2, 2], idx[3, 2], idx[3, 3], idx[2, 3], idx[2, 2]]
+    targets = np.zeros(len(topo.V), bool)
+    targets[curve] = True
+    assert extend_endpoints(topo, [curve, loop], np.zeros(len(topo.V)), targets) == []
+
+
+def test_lambda_out_of_range_is_refused():
+    topo, idx = grid(4)
+    with pytest.raises(ValueError, match="lambda"):
+        extend_endpoints(topo, [row(idx, 2, 0, 2)], np.zeros(len(topo.V)), np.zeros(len(topo.V), bool), lam=1.5)

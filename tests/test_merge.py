@@ -1,0 +1,143 @@
+"""Merging patch boundaries and feature chains into one wireframe graph (swfg.merge)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swfg.merge import (EXTENSION, FEATURE, Chain, corner_indices, invariant_violations, merge_wireframe,
+                        patch_boundary_edges, remove_near_duplicates, split_at)
+from swfg.wireframe import Curve
+from test_extension import grid, row
+
+
+def halves(topo, x=0.5):
+    """Two patches: faces left / right of x."""
+    return (topo.face_centroids[:, 0] > x).astype(np.int64)
+
+
+def chain(v, kind=FEATURE, strength=1.0):
+    return Chain(vertices=np.asarray(v), edge_kind=np.full(len(v) - 1, kind), strength=strength)
+
+
+def test_patch_boundary_edges_are_the_label_cut_and_the_mesh_boundary():
+    topo, idx = grid(10)
+    E = patch_boundary_edges(topo, halves(topo))
+    inner = E[(topo.V[E, 0] == 0.5).all(axis=1)]
+    assert len(inner) == 10  # the cut at x = 0.5
+    assert len(E) == 10 + 40  # plus the square's outline
+
+
+def test_feature_parallel_to_a_boundary_is_dropped_and_a_meeting_one_kept():
+    topo, idx = grid(40)
+    labels = halves(topo)
+    parallel = idx[21, 5:35]  # x = 0.525, one edge from the cut at x = 0.5
+    meeting = row(idx, 20, 4, 20)  # y = 0.5, from x = 0.1 to the cut
+    res = merge_wireframe(topo, labels, [chain(parallel), chain(meeting)], tol=0.03)
+    assert res.stats["n_chains_dropped"] == 1
+    feats = [c for c in res.curves if c.kind == "feature"]
+    assert len(feats) == 1 and set(feats[0].vertices) == set(meeting)
+    assert invariant_violations(res.curves, topo) == []
+    # the meeting point is a junction: the cut is split there
+    cut = [c for c in res.curves if c.kind == "boundary" and (topo.V[c.vertices, 0] == 0.5).all()]
+    assert len(cut) == 2
+
+
+def test_doubling_run_inside_a_chain_is_cut_out_and_the_pieces_reconnected():
+    topo, idx = grid(40)
+    labels = halves(topo)
+    # comes in along y = 0.25, runs along the cut one edge off it, leaves along y = 0.75
+    v = np.r_[row(idx, 10, 4, 21), idx[21, 11:30], idx[21:3:-1, 30]]
+    assert (topo.edge_ids(np.stack([v[:-1], v[1:]], 1)) >= 0).all()
+    pieces, stats = remove_near_duplicates(topo, np.unique(patch_boundary_edges(topo, labels)), [chain(v)], tol=0.03)
+    assert stats["n_duplicate_runs"] == 1 and stats["n_reconnections"] == 2
+    assert len(pieces) == 2
+    for verts, kinds in pieces:
+        assert len(kinds) == len(verts) - 1
+        # each piece now ends on the cut (x = 0.5)
+        assert np.isclose(topo.V[verts[[0, -1]], 0], 0.5).any()
+    res = merge_wireframe(topo, labels, [chain(v)], tol=0.03)
+    assert invariant_violations(res.curves, topo) == []
+    deg = np.bincount(np.concatenate([c.edges for c in res.curves]).ravel(), minlength=len(topo.V))
+    assert deg[v[0]] == 1 and deg[v[-1]] == 1  # the only open ends are the chain's own
+    assert ((deg == 1).sum()) == 2
+
+
+def test_chain_against_chain_keeps_the_stronger():
+    topo, idx = grid(40)
+    labels = np.zeros(len(topo.F), dtype=np.int64)  # one patch: only the outline is boundary
+    strong = row(idx, 20, 8, 32)
+    weak = row(idx, 21, 8, 32)
+    res = merge_wireframe(topo, labels, [chain(weak, strength=1.0), chain(strong, strength=5.0)], tol=0.03)
+    feats = [c for c in res.curves if c.kind == "feature"]
+    assert len(feats) == 1 and set(feats[0].vertices) == set(strong)
+
+
+def test_kind_follows_the_edges_and_extensions_merge_into_their_feature():
+    topo, idx = grid(20)
+    labels = np.zeros(len(topo.F), dtype=np.int64)
+    v = row(idx, 10, 0, 12)
+    kinds = np.r_[np.full(3, EXTENSION), np.full(9, FEATURE)]
+    res = merge_wireframe(topo, labels, [Chain(v, kinds, 1.0)], tol=0.01)
+    inner = [c for c in res.curves if c.kind != "boundary"]
+    assert len(inner) == 1 and inner[0].kind == "feature"
+
+
+def test_corners_of_an_l_and_a_square_and_none_on_a_line():
+    topo, idx = grid(20)
+    P = topo.V
+    line = row(idx, 10, 2, 18)
+    ell = np.r_[row(idx, 5, 2, 10), idx[10, 6:15]]
+    square = np.r_[idx[4:16, 4], idx[16, 4:16], idx[16:4:-1, 16], idx[4, 16:3:-1]]
+    assert square[0] == square[-1]
+    c = corner_indices(P, [(line, False), (ell, False), (square, True)], 60.0, 0.1)
+    assert len(c[0]) == 0
+    assert c[1].tolist() == [8]
+    assert sorted(P[square[c[2]], :2].round(3).tolist()) == [[0.2, 0.2], [0.2, 0.8], [0.8, 0.2], [0.8, 0.8]]
+    parts = split_at(square, True, c[2])
+    assert len(parts) == 4 and all(len(p) == 13 for p in parts)
+
+
+def test_square_patch_boundary_is_split_at_its_corners():
+    topo, idx = grid(20)
+    P = topo.face_centroids
+    labels = ((P[:, 0] > 0.3) & (P[:, 0] < 0.7) & (P[:, 1] > 0.3) & (P[:, 1] < 0.7)).astype(np.int64)
+    res = merge_wireframe(topo, labels, [], tol=0.01, corner_window=0.05)
+    inner = [c for c in res.curves if (topo.V[c.vertices, 0] > 0.2).all() and (topo.V[c.vertices, 0] < 0.8).all()]
+    assert len(inner) == 4
+    assert invariant_violations(res.curves, topo) == []
+
+
+def test_invariant_violations_detects_crossing_non_edge_and_repeats():
+    topo, idx = grid(10)
+    a = Curve(row(idx, 5, 0, 10))
+    b = Curve(idx[5, 0:11])  # crosses a at (0.5, 0.5), an interior vertex of both
+    assert any("meet away" in m for m in invariant_violations([a, b], topo))
+    jump = Curve(np.r_[idx[0, 0], idx[2, 0]])
+    assert any("mesh-edge" in m for m in invariant_violations([jump], topo))
+    rep = Curve(np.r_[idx[0, 0], idx[1, 0], idx[1, 1], idx[1, 0], idx[2, 0]])
+    assert any("repeated" in m for m in invariant_violations([rep], topo))
+    assert invariant_violations([a], topo) == []
+
+
+@pytest.mark.parametrize("tol", [0.0, 0.05])
+def test_no_chains_gives_the_boundary_network(tol):
+    topo, idx = grid(10)
+    res = merge_wireframe(topo, halves(topo), [], tol=tol)
+    assert {c.kind for c in res.curves} == {"boundary"}
+    assert invariant_violations(res.curves, topo) == []
+
+
+def test_loop_through_a_junction_keeps_the_junction_at_its_ends():
+    """A closed feature loop with a tail in the middle of one side: the loop comes out of the
+    chaining starting at the junction; splitting it at its corners must not move the junction
+    into a curve's interior."""
+    topo, idx = grid(20)
+    labels = np.zeros(len(topo.F), dtype=np.int64)
+    square = np.r_[idx[6:14, 6], idx[14, 6:14], idx[14:6:-1, 14], idx[6, 14:5:-1]]
+    tail = idx[10, 6:1:-1]  # from the middle of the bottom side (10, 6) down to y = 0.1
+    res = merge_wireframe(topo, labels, [chain(square, strength=2.0), chain(tail)], tol=0.01, corner_window=0.05)
+    assert invariant_violations(res.curves, topo) == []
+    inner = [c for c in res.curves if c.kind == "feature"]
+    assert len(inner) == 6  # four sides, the bottom one in two, + the tail
+    ends = np.concatenate([c.vertices[[0, -1]] for c in inner])
+    assert (ends == idx[10, 6]).sum() == 3

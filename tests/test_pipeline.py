@@ -1,0 +1,319 @@
+"""The SWFG pipeline (swfg.pipeline): parameters, acceptance shapes, invariants, search, CLI,
+and the 12 stand-ins."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from swfg import pipeline
+from swfg.io import dumps_json
+from swfg.cad import gmsh_session, mesh_current_model
+from swfg.merge import invariant_violations
+from swfg.mesh import Topology, normalize, validate
+from swfg.pipeline import SWFGParams, extract, extract_full
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _gmsh_mesh(build, n_triangles, name):
+    with gmsh_session() as gmsh:
+        build(gmsh.model.occ, gmsh)
+        gmsh.model.occ.synchronize()
+        V, F = mesh_current_model(gmsh, n_triangles, name=name).mesh
+    V, F, _ = validate(V, F, name)
+    return normalize(V)[0], F
+
+
+def _box(occ, gmsh):
+    occ.addBox(0, 0, 0, 1, 1, 1)
+
+
+def _filleted_cylinder(occ, gmsh):
+    c = occ.addCylinder(0, 0, 0, 0, 0, 1.5, 1.0)
+    occ.synchronize()
+    top = [e for _, e in gmsh.model.getEntities(1) if abs(occ.getCenterOfMass(1, e)[2] - 1.5) < 1e-6]
+    occ.fillet([c], top, [0.25])
+
+
+def _sphere(occ, gmsh):
+    occ.addSphere(0, 0, 0, 1.0)
+
+
+def _torus(occ, gmsh):
+    occ.addTorus(0, 0, 0, 1.0, 0.35)
+
+
+def _l_block_with_hole(occ, gmsh):
+    a = occ.addBox(0, 0, 0, 2, 1, 0.6)
+    b = occ.addBox(0, 0, 0, 0.7, 1, 1.6)
+    (fused, _) = occ.fuse([(3, a)], [(3, b)])
+    hole = occ.addCylinder(1.4, 0.5, -0.1, 0, 0, 1.0, 0.2)
+    occ.cut(fused, [(3, hole)])
+
+
+MESHES = {"cube": (_box, 3000), "filleted_cylinder": (_filleted_cylinder, 12000), "sphere": (_sphere, 4000),
+          "torus": (_torus, 5000), "l_block": (_l_block_with_hole, 6000)}
+
+
+@pytest.fixture(scope="module")
+def meshes():
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            build, n = MESHES[name]
+            cache[name] = _gmsh_mesh(build, n, name)
+        return cache[name]
+
+    return get
+
+
+def assert_invariants(wf, V, F):
+    topo = Topology(V, F)
+    assert invariant_violations(wf.curves, topo) == []
+    # every open endpoint is reported
+    E = wf.edges()
+    deg = np.bincount(E.ravel(), minlength=len(V)) if len(E) else np.zeros(len(V), int)
+    assert sorted(wf.stats["open_endpoints"]) == np.flatnonzero(deg == 1).tolist()
+    assert wf.stats["n_open_endpoints"] == len(wf.stats["open_endpoints"])
+
+
+# --------------------------------------------------------------------------------------------
+# parameters
+
+
+def test_params_defaults_are_the_papers():
+    p = SWFGParams()
+    assert (p.alpha, p.merge_angle_deg, p.sharp_angle_deg, p.ratio_threshold, p.beta_l_ref) == (0.03, 10.0, 30.0, 0.3, 0.05)
+    assert p.n_patches is None and p.search_objective == "hausdorff"
+
+
+def test_params_from_partial_dict_and_alias():
+    p = SWFGParams.from_dict({"n_patches": 20, "lambda": 0.7, "crest_kinds": ["ridge"]})
+    assert p.n_patches == 20 and p.lam == 0.7 and p.crest_kinds == ("ridge",)
+    assert p.alpha == 0.03
+    d = p.to_dict()
+    assert SWFGParams.from_dict(d) == p
+    json.dumps(d)
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"alhpa": 0.1}, "unknown SWFG parameter.*alhpa"),
+    ({"n_patches": "many"}, "n_patches"),
+    ({"n_patches": 0}, "n_patches"),
+    ({"lam": 2.0}, "lam"),
+    ({"alpha": True}, "alpha"),
+    ({"search_objective": "rms"}, "search_objective"),
+    ({"seeding": "best"}, "seeding"),
+    ({"lam": 0.5, "lambda": 0.5}, "either"),
+])
+def test_params_reject_bad_input(bad, match):
+    with pytest.raises(ValueError, match=match):
+        SWFGParams.from_dict(bad)
+
+
+def test_cli_param_parsing():
+    assert pipeline.parse_params(["lam=0.7", "crest_kinds=[\"ridge\"]", "seeding=random"]) == \
+        {"lam": 0.7, "crest_kinds": ["ridge"], "seeding": "random"}
+    with pytest.raises(ValueError, match="K=V"):
+        pipeline.parse_params(["lam"])
+
+
+# --------------------------------------------------------------------------------------------
+# acceptance shapes
+
+
+def test_cube_gives_twelve_sharp_boundary_curves(meshes):
+    V, F = meshes("cube")
+    wf, labels, part = extract_full(V, F, {"n_patches": 6})
+    s = wf.stats
+    assert s["n_patches"] == 6 and len(np.unique(labels)) == 6
+    assert s["n_curves"] == 12 and s["n_sharp"] == 12 and s["sharp_ratio"] == 1.0
+    assert s["n_junctions"] == 8 and s["n_open_endpoints"] == 0
+    assert s["by_kind"] == {"boundary": 12, "feature": 0, "extension": 0}
+    assert all(c.kind == "boundary" and c.sharp and not c.closed for c in wf.curves)
+    assert_invariants(wf, V, F)
+    assert set(wf.timing["stages"]) >= {"vsa_s", "curvature_s", "crest_s", "filter_s", "extension_s",
+                                         "smooth_s", "merge_s", "search_s", "total_s"}
+    assert wf.params["n_patches"] == 6 and wf.method == "swfg"
+
+
+def _doubling(wf, V, tol):
+    """Per non-boundary curve, the stretches that run within ``tol`` of a boundary-curve vertex
+    (gaps up to ``tol`` bridged, so a curve hovering at about ``tol`` counts): their lengths."""
+    bnd = [c for c in wf.curves if c.kind == "boundary"]
+    tree = cKDTree(V[np.unique(np.concatenate([c.vertices for c in bnd]))])
+    out = []
+    for c in wf.curves:
+        if c.kind == "boundary":
+            continue
+        near = tree.query(V[c.vertices], distance_upper_bound=tol)[0] < tol
+        seg = np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1)
+        idx = np.flatnonzero(near)
+        for i, j in zip(idx[:-1], idx[1:]):  # bridge short gaps
+            if j > i + 1 and seg[i:j].sum() <= tol:
+                near[i:j] = True
+        run = 0.0
+        for k, ln in enumerate(seg):
+            if near[k] and near[k + 1]:
+                run += ln
+            else:
+                out.append(run)
+                run = 0.0
+        out.append(run)
+    return np.asarray(out)
+
+
+def test_filleted_cylinder_crest_lines_do_not_double_the_fillet_boundaries(meshes):
+    V, F = meshes("filleted_cylinder")
+    topo = Topology(V, F)
+    wf, labels, _ = extract_full(V, F, {"n_patches": 8}, topo=topo)
+    assert_invariants(wf, V, F)
+    nz = np.abs(topo.vertex_normals[:, 2])
+    fillet = (nz > 0.15) & (nz < 0.85) & (V[:, 2] > 0)  # the rounded top band, not the bottom rim
+    bnd = [c for c in wf.curves if c.kind == "boundary"]
+    # patch boundaries run along the fillet (VSA separates the rounded band from cap and side)
+    along = [c for c in bnd if fillet[c.vertices].mean() > 0.8]
+    assert sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() for c in along) > 1.0
+    # without near-duplicate removal, crest lines on the fillet double those boundaries...
+    tol = wf.stats["dup_tol_used"]
+    raw, _, _ = extract_full(V, F, {"n_patches": 8, "dup_tol": 0.0, "dup_tol_edges": 0.0}, topo=topo)
+    doubled_raw = _doubling(raw, V, tol).sum()
+    assert doubled_raw > 0.5
+    # ...with it they are gone: what is left near a boundary is where a curve meets it, each
+    # such stretch short
+    assert wf.stats["n_chains_dropped"] + wf.stats["n_duplicate_runs"] >= 1
+    runs = _doubling(wf, V, tol)
+    assert runs.max(initial=0.0) < 3 * tol + 2 * topo.edge_lengths.max()
+    assert runs.sum() < 0.25 * doubled_raw
+    # the bottom rim (a 90° edge) is there, in sharp boundary curves only
+    rim = [c for c in wf.curves if np.allclose(V[c.vertices, 2], V[:, 2].min())]
+    assert rim and all(c.kind == "boundary" and c.sharp for c in rim)
+    assert all(not c.sharp for c in along)  # the fillet is smooth
+
+
+@pytest.mark.parametrize("name", list(MESHES))
+def test_invariants_on_several_meshes(meshes, name):
+    V, F = meshes(name)
+    wf = extract(V, F, {"n_patches": 12})
+    assert wf.stats["n_curves"] > 0
+    assert_invariants(wf, V, F)
+    for c in wf.curves:
+        assert len(c.vertices) >= 2
+        assert c.closed == (c.vertices[0] == c.vertices[-1])
+
+
+def test_deterministic(meshes):
+    V, F = meshes("l_block")
+    a, b = extract(V, F, {"n_patches": 10}), extract(V, F, {"n_patches": 10})
+    da, db = (pipeline.wfm.to_dict(w) for w in (a, b))
+    da.pop("timing"), db.pop("timing")
+    assert dumps_json(da) == dumps_json(db)
+
+
+def test_patch_betas_are_crest_beta_per_patch(meshes):
+    from swfg.crest import beta
+    from swfg.curvature import curvature
+
+    V, F = meshes("torus")
+    topo = Topology(V, F)
+    curv = curvature(topo)
+    labels = (topo.face_centroids[:, 0] > 0).astype(np.int64) + 2 * (topo.face_centroids[:, 1] > 0)
+    got = pipeline._patch_betas(topo, curv, labels)
+    for q in range(4):
+        assert got[q] == pytest.approx(beta(curv, np.unique(F[labels == q])), rel=1e-12)
+
+
+def test_search_by_reconstruction_hausdorff(meshes):
+    V, F = meshes("l_block")
+    params = {"search_n0": 4, "search_step": 3, "search_n_max": 13, "search_patience": 1, "search_tol": 0.5}
+    wf, labels, part = extract_full(V, F, params)
+    curve = wf.stats["search_curve"]
+    assert len(curve) >= 2 and [n for n, _ in curve] == list(range(4, 4 + 3 * len(curve), 3))
+    assert all(h is None or (0 < h < 1) for _, h in curve)
+    assert part.n_proxies in [n for n, _ in curve]
+    assert wf.stats["n_patches"] == int(labels.max()) + 1
+    assert wf.timing["stages"]["search_s"] > 0
+    assert_invariants(wf, V, F)
+    dumps_json(pipeline.wfm.to_dict(wf))  # refuses NaN/inf: N.A. points must be None
+
+
+# --------------------------------------------------------------------------------------------
+# command line
+
+
+def test_cli_extract_writes_json_obj_png_and_labels(meshes, tmp_path, capsys):
+    from swfg.cli import main
+    from swfg.io import write_mesh
+
+    V, F = meshes("cube")
+    src = write_mesh(tmp_path / "cube.ply", V, F)
+    out = tmp_path / "out" / "cube.wire.json"
+    npz = tmp_path / "out" / "cube.patches.npz"
+    rc = main(["extract", str(src), "-o", str(out), "--patches", "6", "--param", "lam=0.7",
+               "--labels", str(npz)])
+    assert rc == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert any("curvature" in m for m in lines) and any("merge" in m for m in lines)
+    d = json.loads(out.read_text())
+    assert d["format"] == "swfg-wireframe/1" and d["params"]["lam"] == 0.7 and d["params"]["n_patches"] == 6
+    assert d["stats"]["n_curves"] == 12
+    obj = (tmp_path / "out" / "cube.wire.obj").read_text()
+    assert obj.count("\nl ") == 12
+    png = tmp_path / "out" / "cube.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    z = np.load(npz)
+    assert z["labels"].shape == (len(F),) and int(z["n_patches"]) == 6
+
+
+def test_cli_extract_reports_bad_parameter(meshes, tmp_path, capsys):
+    from swfg.cli import main
+    from swfg.io import write_mesh
+
+    V, F = meshes("cube")
+    src = write_mesh(tmp_path / "cube.ply", V, F)
+    rc = main(["extract", str(src), "-o", str(tmp_path / "x.wire.json"), "--param", "nope=1"])
+    assert rc == 2
+    assert "unknown SWFG parameter" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# the 12 stand-ins
+
+
+@pytest.fixture(scope="session")
+def standin_dir(tmp_path_factory):
+    datasets = pytest.importorskip("swfg.datasets")
+    return datasets, tmp_path_factory.mktemp("standins")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["buckle", "fighter", "gear", "holder", "latch", "mixer", "raised", "roller",
+                                  "sofa", "tap", "telescope", "vase"])
+def test_standin_wireframe_and_png(standin_dir, name):
+    import matplotlib.image as mpimg
+
+    from swfg.mesh import load_mesh
+    from swfg.paper import TABLE1_PATCHES
+    from swfg.render import SHARP_RED, mesh_png, patch_colors, wireframe_curves
+
+    datasets, d = standin_dir
+    built = ROOT / "results" / "meshes" / f"{name}.ply"  # the workflow's mesh, when it has run
+    try:
+        V, F, _ = load_mesh(built, repair=False)
+    except ValueError:  # absent, or a failed job's placeholder
+        spec = datasets.list_models({"type": "standins", "names": [name]})[name]
+        datasets.build(spec, d / f"{name}.ply")
+        V, F, _ = load_mesh(d / f"{name}.ply", repair=False)
+    wf, labels, _ = extract_full(V, F, {"n_patches": TABLE1_PATCHES[name]})
+    assert wf.stats["n_curves"] > 0 and wf.stats["n_patches"] >= 1
+    assert_invariants(wf, V, F)
+    png = mesh_png(d / f"{name}.png", V, F, face_colors=patch_colors(labels), curves=wireframe_curves(wf, V))
+    img = mpimg.imread(png)[..., :3]
+    # the wireframe is drawn: pixels in the sharp-red colour when there are sharp curves
+    red = (np.abs(img - np.asarray(SHARP_RED)).max(axis=2) < 0.08).sum()
+    assert (red > 50) == (wf.stats["n_sharp"] > 0)
