@@ -62,7 +62,10 @@ class SWFGParams:
     search_n0, search_step, search_n_max : the search tries n = n0, n0+step, ... ≤ n_max
         (Fig. 6 steps by 3 on Raised)
     search_tol, search_patience : stop once the objective's relative change stays below tol for
-        ``patience`` steps; the first n of that stable run is kept
+        ``patience`` steps; the first n of that stable run is kept. The defaults (3 %, 3 steps)
+        ride out the few-percent sampling noise of the Hausdorff and an early plateau while the
+        first proxies land on flat faces (a rounded cube: 0.067 for 10–16 proxies, then down to
+        0.039 at 31 proxies, where it settles)
     search_objective : "hausdorff" (Fig. 6: Hausdorff distance of the reconstruction from the
         wireframe of each partition) or "energy" (the L2,1 energy; much faster)
     search_samples_per_face : surface samples per face for the search's Hausdorff (modest: the
@@ -112,10 +115,10 @@ class SWFGParams:
     search_n0: int = 10
     search_step: int = 3
     search_n_max: int = 120
-    search_tol: float = 0.02
-    search_patience: int = 2
+    search_tol: float = 0.03
+    search_patience: int = 3
     search_objective: str = "hausdorff"
-    search_samples_per_face: float = 2.0
+    search_samples_per_face: float = 4.0
     crest_kinds: tuple = ("ridge", "valley")
     beta_l_ref: float = 0.05
     lam: float = 0.5
@@ -463,6 +466,9 @@ def add_extract_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("--png", default=None, help="picture path (default: OUT with .png)")
     parser.add_argument("--obj", default=None, help="OBJ path (default: OUT with .obj)")
     parser.add_argument("--labels", default=None, metavar="OUT.patches.npz", help="also write the patch labels")
+    parser.add_argument("--mesh-out", default=None, metavar="OUT.mesh.ply",
+                        help="the validated, normalised mesh the wireframe indexes (default: OUT with "
+                             ".mesh.ply); `swfg evaluate` takes it")
     parser.add_argument("--triangles", type=int, default=50_000, help="target triangle count for CAD input")
     return parser
 
@@ -482,7 +488,7 @@ def parse_params(items) -> dict:
 
 
 def _sibling(out: Path, suffix: str) -> Path:
-    """OUT.wire.json → OUT.wire.obj (``.obj``) or OUT.png (``.png``)."""
+    """OUT.wire.json → OUT.wire.obj (``.obj``), OUT.png (``.png``) or OUT.mesh.ply."""
     base = out.name[:-5] if out.name.endswith(".json") else out.name
     if suffix != ".obj" and base.endswith(".wire"):
         base = base[:-5]
@@ -504,6 +510,7 @@ def write_patches(path, labels, n_patches: int, search_curve=()) -> Path:
 
 def cli_extract(args) -> int:
     """``swfg extract``: load, validate, normalise, extract; write JSON, OBJ, PNG (and labels)."""
+    from .io import write_mesh
     from .mesh import load_mesh, normalize
     from .render import mesh_png, patch_colors, wireframe_curves
 
@@ -528,7 +535,8 @@ def cli_extract(args) -> int:
     title = (f"{Path(args.mesh).stem}: {wf.stats['n_patches']} patches, {wf.stats['n_curves']} curves, "
              f"{wf.stats['n_sharp']} sharp (red)")
     mesh_png(png, V, F, face_colors=patch_colors(labels), curves=wireframe_curves(wf, V), title=title)
-    written = [out, obj, png]
+    mesh_out = Path(args.mesh_out) if args.mesh_out else _sibling(out, ".mesh.ply")
+    written = [out, obj, png, write_mesh(mesh_out, V, F)]
     if args.labels:
         written.append(write_patches(args.labels, labels, wf.stats["n_patches"], part.search_curve))
     say("wrote " + ", ".join(str(w) for w in written))
