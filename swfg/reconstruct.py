@@ -206,8 +206,9 @@ def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0
 
     Returns
     -------
-    Reconstruction; ``status == "na"`` (and ``V = F = None``) for an empty wireframe or a surface
-    component without any wireframe vertex.
+    Reconstruction; ``status == "na"`` (and ``V = F = None``) for an empty wireframe, a surface
+    component without any wireframe vertex, or a closed component that the wireframe does not
+    span (its surface collapses to zero volume, :func:`collapsed_components`).
 
     Raises
     ------
@@ -260,4 +261,38 @@ def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0
     Vout = X[keep]
     unref = np.flatnonzero(np.isnan(Vout[:n, 0]))
     Vout[unref] = V[unref]  # vertices without faces carry no surface: returned as they were
-    return Reconstruction(Vout, newid[Fs], used, n_regions, "ok", "", int(labels.max()) + 1, ratio)
+    Fout = newid[Fs]
+    collapsed = collapsed_components(Vout, Fout, topo)
+    if len(collapsed):
+        k, q = collapsed[0]
+        return na(f"the wireframe does not span the solid: closed component {k} collapses to zero "
+                  f"volume when surfaced (isoperimetric ratio {q:.1e} < {COLLAPSE_RATIO:.0e}; "
+                  f"{len(collapsed)} such components)")
+    return Reconstruction(Vout, Fout, used, n_regions, "ok", "", int(labels.max()) + 1, ratio)
+
+
+#: isoperimetric ratio ``36π vol² / area³`` (1 for a sphere) below which a surfaced closed
+#: component counts as collapsed. A 1 × 1 × 10⁻⁴ plate has 1.4e-7; a component pinned only along
+#: one planar loop folds onto the loop's disc and has ~1e-12.
+COLLAPSE_RATIO = 1e-9
+
+
+def collapsed_components(V, F, topo: Topology) -> list[tuple[int, float]]:
+    """Closed surface components (of ``topo``'s connectivity) whose surfaced geometry ``(V, F)``
+    encloses no volume: ``(component, isoperimetric ratio)`` for each.
+
+    A wireframe that pins a closed component only along one planar loop (the tap's rim, one face
+    of a cube) makes the fair surface fold onto that loop's disc from both sides: the paper's
+    "the reconstruction process would diverge and no meaningful results can be obtained". Such a
+    surface is N.A.; measuring it would also be meaningless (and MeshLab's grid search over a
+    flat, overlapping target takes minutes). Uses connectivity and the reconstruction only.
+    """
+    comp = topo.face_components
+    n_comp = int(comp.max()) + 1
+    closed = np.ones(n_comp, dtype=bool)
+    closed[comp[topo.edge_faces[topo.boundary_edges, 0]]] = False
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    vol = np.bincount(comp, weights=np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0, minlength=n_comp)
+    area = np.bincount(comp, weights=0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1), minlength=n_comp)
+    q = 36.0 * np.pi * vol**2 / np.maximum(area, 1e-300) ** 3
+    return [(int(k), float(q[k])) for k in np.flatnonzero(closed & (q < COLLAPSE_RATIO))]

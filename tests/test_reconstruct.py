@@ -131,6 +131,16 @@ def test_deleting_curves_never_lowers_hausdorff(polyhedron):
         assert hausdorff(V, F, reconstruct(V, F, sub, "cycles", topo=topo)) >= h_full - 1e-12
 
 
+def test_single_loop_on_closed_solid_is_na():
+    """One face's boundary loop cannot describe a cube: the other five faces fold onto it."""
+    V, F = box(2)
+    wf, topo = sharp_wireframe(V, F)
+    top = [c for c in wf.curves if np.allclose(V[c.vertices, 2], V[:, 2].max())]
+    assert len(top) == 4
+    r = reconstruct(V, F, Wireframe(top), "cycles", topo=topo)
+    assert r.status == "na" and "collapses to zero volume" in r.reason and r.V is None
+
+
 # --------------------------------------------------------------------------------------------
 # no leak of interior geometry
 
@@ -246,7 +256,7 @@ def test_curve_off_mesh_edges_raises():
 
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.booleans(), min_size=12, max_size=12), st.sampled_from(["cycles", "smooth"]))
-def test_any_subset_of_cube_curves_gives_finite_surface_through_its_curves(keep, method):
+def test_any_subset_of_cube_curves_gives_surface_through_its_curves_or_na(keep, method):
     V, F = box(2)
     wf, topo = sharp_wireframe(V, F)
     sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
@@ -254,6 +264,13 @@ def test_any_subset_of_cube_curves_gives_finite_surface_through_its_curves(keep,
     if not sub.curves:
         assert r.status == "na"
         return
-    assert r.status == "ok" and np.isfinite(r.V).all()
     ids = sub.vertex_ids()
+    # every free vertex is an affine combination of pinned ones: coplanar pins flatten the closed
+    # cube into their plane (zero volume), which is N.A.; pins spanning 3D give a solid
+    P = V[ids] - V[ids].mean(axis=0)
+    coplanar = np.linalg.matrix_rank(P, tol=1e-9) < 3
+    if coplanar:
+        assert r.status == "na" and "collapses to zero volume" in r.reason
+        return
+    assert r.status == "ok" and np.isfinite(r.V).all()
     assert np.array_equal(r.V[ids], V[ids])
