@@ -1,20 +1,37 @@
-# Foundation workflow (issue 2): load, validate and normalise each STEP file shipped with gmsh.
-import glob, os, sys
+# swfg-bench: SWFG and baselines over mesh sets -> wireframes -> reconstructions -> metrics
+# -> tables, figures and `snakemake --report`. Settings: config/config.yaml (schema:
+# config/schema.yaml). Jobs run through swfg.runner: a model that fails gets a
+# `status: failed` record and shows as N.A.; every other model completes.
+from snakemake.utils import min_version, validate
 
-STEPS = {}
-for p in sorted(glob.glob(os.path.join(sys.prefix, "share", "doc", "gmsh", "**", "*.st*p"), recursive=True)):
-    STEPS.setdefault(os.path.splitext(os.path.basename(p))[0].replace(".", "_"), p)
+min_version("8.0")
+
+
+configfile: f"{workflow.basedir}/config/config.yaml"
+
+
+validate(config, f"{workflow.basedir}/config/schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    model=alternation(MODELS),
+    method=alternation(METHODS),
+
+
+include: "workflow/rules/meshes.smk"
+include: "workflow/rules/extract.smk"
+include: "workflow/rules/reconstruct.smk"
+include: "workflow/rules/metrics.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
-    input: expand("results/meshes/{model}.ply", model=sorted(STEPS))
-
-
-rule mesh:
-    output: "results/meshes/{model}.ply"
-    params: src=lambda w: STEPS[w.model]
-    run:
-        from swfg.mesh import load_mesh, normalize
-        from swfg.io import write_mesh
-        V, F, report = load_mesh(params.src, 50_000)
-        write_mesh(output[0], normalize(V)[0], F)
+    input:
+        TABLE_FILES,
+        FIGURE_FILES,
+    default_target: True

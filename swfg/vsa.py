@@ -40,6 +40,8 @@ class VSAParams:
     n_relax : Lloyd iterations after each seeding insertion.
     max_teleports : teleport attempts after convergence (merge the cheapest adjacent pair, reseed in
         the worst region; kept only when the energy drops).
+    teleport_iter : Lloyd iterations after each teleport (the partition around the moved proxy
+        settles in a few; a full ``max_iter`` run per teleport was a third of the VSA time).
     merge_angle_deg : (§3.3.1 a) merge adjacent patches whose proxies differ by less; None disables.
     alpha : (§3.3.1 b, Eq. 1-2) split patches whose normal variance exceeds it; None disables.
     separation_factor : cap the alpha separation at this many times the patch count before it
@@ -60,6 +62,7 @@ class VSAParams:
     tol: float = 1e-4
     n_relax: int = 3
     max_teleports: int = 4
+    teleport_iter: int = 10
     merge_angle_deg: float | None = 10.0
     alpha: float | None = 0.03
     separation_factor: float | None = None
@@ -692,7 +695,7 @@ def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=Non
             labels, P = insert_proxies(topo, labels, P, k - len(P))
     labels, P, history = lloyd(topo, labels, P, params.max_iter, params.tol)
     for _ in range(params.max_teleports):
-        labels, P, ok = teleport(topo, labels, P, params.max_iter, params.tol)
+        labels, P, ok = teleport(topo, labels, P, params.teleport_iter, params.tol)
         if not ok:
             break
         history.append(energy(topo, labels, P))

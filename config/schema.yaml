@@ -1,0 +1,97 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  swfg-bench experiment settings (config/config.yaml). Snakemake's `validate` checks the
+  merged config against this schema and fills the defaults given here.
+type: object
+properties:
+  meshsets:
+    type: array
+    minItems: 1
+    description: mesh sets whose models are run; model names must be unique across sets
+    default: [{type: standins}]
+    items:
+      type: object
+      required: [type]
+      properties:
+        type: {type: string, enum: [standins, gmsh-examples, folder]}
+        path: {type: string, description: "folder sets: the folder of OBJ/PLY/STL/OFF/STEP/BREP/IGES files"}
+        n_triangles:
+          description: "CAD files: target triangle count (a digit string from --config is accepted)"
+          oneOf:
+            - {type: integer, minimum: 100}
+            - {type: string, pattern: "^[1-9][0-9]{2,}$"}
+      additionalProperties: true
+  models:
+    type: array
+    items: {type: string}
+    default: []
+    description: run only these models (empty = every model of the mesh sets)
+  methods:
+    type: object
+    minProperties: 1
+    description: >
+      extractors to compare. Each is an importable "module:function" with the signature
+      extract(V, F, params=None, topo=None) -> Wireframe (or a tuple (Wireframe, labels,
+      partition) when `patches: true`), plus its parameters.
+    additionalProperties:
+      type: object
+      required: [entry]
+      properties:
+        entry: {type: string, pattern: "^[A-Za-z_][\\w.]*:[A-Za-z_]\\w*$"}
+        params: {type: object, default: {}}
+        patches: {type: boolean, default: false, description: "writes per-face patch labels (*.patches.npz)"}
+        patch_count_param: {type: string, default: n_patches}
+        from_config:
+          type: object
+          default: {}
+          additionalProperties: {type: string}
+          description: "params filled from other config keys, {param: dotted.config.key}"
+        label: {type: string, description: "name shown in tables and figures"}
+      additionalProperties: false
+  fixed_patches:
+    type: object
+    default: {}
+    additionalProperties: {type: integer, minimum: 1}
+    description: per-model fixed patch count for patch methods (absent = patch-count search)
+  reconstruction:
+    type: object
+    default: {}
+    properties:
+      method: {type: string, enum: [auto, cycles, smooth], default: auto}
+      sharp_ratio_threshold: {type: number, minimum: 0, maximum: 1, default: 0.3}
+    additionalProperties: false
+  metrics:
+    type: object
+    default: {}
+    properties:
+      samples_per_face: {type: integer, minimum: 1, default: 10}
+      gt_spacing: {type: number, exclusiveMinimum: 0, default: 0.005}
+      gt_taus:
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 1
+        default: [0.01, 0.02]
+    additionalProperties: false
+  seed:
+    type: integer
+    minimum: 0
+    default: 0
+    description: seed for every random choice (surface sampling; methods that take `seed`)
+  timeouts:
+    type: object
+    default: {}
+    description: per-job wall-clock limit in seconds; a job over it is recorded as failed
+    properties:
+      mesh: {type: number, exclusiveMinimum: 0, default: 600}
+      extract: {type: number, exclusiveMinimum: 0, default: 900}
+      evaluate: {type: number, exclusiveMinimum: 0, default: 300}
+      figures: {type: number, exclusiveMinimum: 0, default: 300}
+    additionalProperties: false
+  figures:
+    type: object
+    default: {}
+    properties:
+      enabled: {type: boolean, default: true}
+    additionalProperties: false
+required: [meshsets, methods]
+additionalProperties: false

@@ -1,0 +1,164 @@
+"""The workflow's figures (matplotlib PNG; meshes drawn by :mod:`swfg.render`).
+
+- :func:`search_curve_figure` — Fig. 6: reconstruction Hausdorff vs patch count of the search;
+- :func:`panel_figure` — Fig. 14: original mesh, VSA patches, wireframe, reconstruction;
+- :func:`methods_figure` — every method's wireframe on one model, side by side;
+- :func:`distance_bars` — Table 2 as grouped bars;
+- :func:`na_figure` — the placeholder for a figure whose inputs failed.
+"""
+from __future__ import annotations
+
+import math
+import textwrap
+
+import numpy as np
+
+from .render import plt, render_mesh, save_figure, patch_colors, wireframe_curves  # noqa: F401
+
+
+def _na_axes(ax, title, reason):
+    ax.set_axis_off()
+    ax.text(0.5, 0.5, "N.A.\n" + "\n".join(textwrap.wrap(str(reason), 40)[:8]),
+            ha="center", va="center", fontsize=8, transform=ax.transAxes, color="0.3")
+    if title:
+        ax.set_title(title, fontsize=9)
+
+
+def na_figure(path, title: str, reason: str):
+    """A small PNG saying N.A. and why (stands in for a figure whose job failed)."""
+    fig, ax = plt.subplots(figsize=(4, 3))
+    _na_axes(ax, title, reason)
+    return save_figure(fig, path)
+
+
+def _load(path):
+    from .mesh import load_mesh
+
+    V, F, _ = load_mesh(path, repair=False)
+    return V, F
+
+
+def _record(path) -> dict:
+    from .io import read_json
+
+    try:
+        return read_json(path)
+    except (OSError, ValueError) as exc:
+        return {"status": "failed", "reason": f"unreadable {path}: {exc}"}
+
+
+def search_curve_figure(record_path, out, model: str, paper_n=None):
+    """Fig. 6: the objective (reconstruction Hausdorff) at each patch count the search tried,
+    with the chosen count marked (and the paper's Table 1 count for a model of that name)."""
+    rec = _record(record_path)
+    curve = [(n, h) for n, h in rec.get("search_curve") or [] if h is not None]
+    chosen, final = rec.get("n_proxies"), rec.get("n_patches")
+    if chosen is None:
+        chosen, final = final, None
+    fig, ax = plt.subplots(figsize=(5, 3.4))
+    if curve:
+        n, h = np.array(curve, dtype=float).T
+        ax.plot(n, h, "o-", color="C0", ms=4, label="search")
+        ax.set_xlabel("number of patches n")
+        ax.set_ylabel("Hausdorff distance (search objective)")
+        ax.grid(alpha=0.3)
+    else:
+        ax.text(0.5, 0.55, "no search curve recorded\n(fixed patch count or no search)",
+                ha="center", va="center", transform=ax.transAxes, fontsize=9, color="0.3")
+        ax.set_xlabel("number of patches n")
+    if chosen is not None:
+        extra = f" ({final} patches after merge/split)" if final is not None else ""
+        ax.axvline(chosen, color="C3", ls="--", lw=1, label=f"chosen n = {chosen}{extra}")
+    if paper_n is not None:
+        ax.axvline(paper_n, color="0.5", ls=":", lw=1, label=f"paper's n = {paper_n} (its mesh)")
+    if chosen is not None or paper_n is not None or curve:
+        ax.legend(fontsize=7)
+    ax.set_title(f"{model}: patch-count search", fontsize=10)
+    return save_figure(fig, out)
+
+
+def _metrics_line(rec: dict) -> str:
+    if rec.get("status") == "ok" and rec.get("hausdorff") is not None:
+        return f"H = {rec['hausdorff']:.4f}, RMS = {rec.get('rms', float('nan')):.4f}"
+    return "N.A."
+
+
+def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, out, model, method,
+                 label=None):
+    """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue) and
+    the reconstruction, side by side."""
+    from . import wireframe as wfm
+
+    label = label or method
+    V, F = _load(mesh_path)
+    labels = np.load(patches_path)["labels"]
+    wf = wfm.read(wire_path)
+    rec = _record(metrics_path)
+    fig, axes = plt.subplots(1, 4, figsize=(14, 3.8))
+    render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)")
+    render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
+                title=f"{label} patches (n = {int(labels.max()) + 1 if len(labels) else 0})")
+    render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
+                title=f"wireframe ({len(wf.curves)} curves, {sum(c.sharp for c in wf.curves)} sharp)")
+    if rec.get("status") == "ok":
+        Vr, Fr = _load(recon_path)
+        render_mesh(axes[3], Vr, Fr, title=f"reconstruction: {_metrics_line(rec)}")
+    else:
+        _na_axes(axes[3], "reconstruction", rec.get("reason") or rec.get("status"))
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=None):
+    """One panel per method: its wireframe on the mesh, with its reconstruction distances."""
+    from . import wireframe as wfm
+
+    labels = labels or {}
+    V, F = _load(mesh_path)
+    fig, axes = plt.subplots(1, len(wires), figsize=(4.2 * len(wires), 4), squeeze=False)
+    for ax, (method, path) in zip(axes[0], wires.items()):
+        rec = _record(metrics[method])
+        lab = labels.get(method, method)
+        wrec = _record(path)
+        if wrec.get("status") == "failed":
+            _na_axes(ax, lab, wrec.get("reason"))
+            continue
+        wf = wfm.read(path)
+        render_mesh(ax, V, F, curves=wireframe_curves(wf, V),
+                    title=f"{lab}: {len(wf.curves)} curves\n{_metrics_line(rec)}")
+    fig.suptitle(model, fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))  # leave room for the suptitle above the titles
+    return save_figure(fig, out)
+
+
+def distance_bars(summary_csv, out, methods, labels=None):
+    """Table 2 as grouped bars: Hausdorff and RMS per model, one colour per method; N.A. cells
+    are marked on the axis instead of a bar."""
+    from .tables import read_summary
+
+    labels = labels or {}
+    df = read_summary(summary_csv)
+    models = sorted(df["model"].dropna().unique()) if len(df) else []
+    fig, axes = plt.subplots(2, 1, figsize=(max(6.0, 0.3 * len(models) * len(methods) + 2), 6),
+                             sharex=True)
+    width = 0.8 / max(1, len(methods))
+    x = np.arange(len(models))
+    for ax, col, name in ((axes[0], "hausdorff", "Hausdorff"), (axes[1], "rms", "RMS")):
+        for i, m in enumerate(methods):
+            vals = []
+            for model in models:
+                row = df[(df["model"] == model) & (df["method"] == m)]
+                v = row[col].iloc[0] if col in row and len(row) and row["status"].iloc[0] == "ok" else None
+                vals.append(np.nan if v is None or (isinstance(v, float) and math.isnan(v)) else float(v))
+            vals = np.array(vals)
+            xs = x - 0.4 + width * (i + 0.5)
+            ax.bar(xs, np.nan_to_num(vals), width, label=labels.get(m, m), color=f"C{i}")
+            for xx in xs[np.isnan(vals)]:
+                ax.text(xx, 0, "N.A.", rotation=90, ha="center", va="bottom", fontsize=6)
+        ax.set_ylabel(f"{name} (diagonal = 1)")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8, ncol=len(methods))
+    axes[1].set_xticks(x, models, rotation=45, ha="right")
+    axes[0].set_title("Reconstruction error per model and method (Table 2)", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out)

@@ -1,0 +1,416 @@
+"""The paper's tables from the workflow's metrics records (pandas), beside the paper's own numbers.
+
+``collect_metrics`` flattens every ``results/metrics/{method}/{model}.json`` into one long table
+(one row per method × model, nested keys joined by ``.``). ``write_all`` builds from it:
+
+- ``table1_patches``  — patch count per model (paper Table 1);
+- ``table2_distance`` — Hausdorff and RMS per method (paper Table 2);
+- ``table3_time``     — extraction time per method, triangles, CPU %, peak memory (paper Table 3);
+- ``sharp_ratio``     — sharp-segment ratio and the reconstruction it selected (paper Fig. 5);
+- ``groundtruth``     — precision / recall / F1 / Chamfer against the CAD curves (beyond the paper);
+- ``status``          — every job's status and, for N.A. cells, the reason;
+- ``paper_table1..3`` — the paper's numbers alone (:mod:`swfg.paper`).
+
+each as CSV (raw numbers, ``N.A.`` for missing, the note as ``#`` comment lines: read back with
+``pandas.read_csv(path, comment="#")``), Markdown, LaTeX and HTML (formatted, with the note).
+Every table carries the note that says what the meshes are, so a reader never takes a stand-in
+number for the paper's.
+"""
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import pandas as pd
+
+from . import paper
+from .io import atomic_write, read_json
+
+TABLES = ("table1_patches", "table2_distance", "table3_time", "sharp_ratio", "groundtruth",
+          "status", "paper_table1", "paper_table2", "paper_table3")
+TABLE_FORMATS = ("csv", "md", "tex", "html")
+NA = "N.A."
+
+NA_NOTE = ("N.A.: no number — the job failed (reason in the status table) or, as in the paper, "
+           "the wireframe admits no reconstruction.")
+
+
+# --------------------------------------------------------------------------------------------
+# collection
+
+
+def _read_record(path, method, model) -> dict:
+    try:
+        return read_json(path)
+    except (OSError, ValueError) as exc:
+        return {"status": "failed", "stage": "collect", "reason": f"unreadable {path}: {exc}",
+                "method": method, "model": model}
+
+
+def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
+    """One row per metrics record, nested dicts flattened to ``a.b`` columns (lists dropped).
+
+    ``extract_paths`` (same order as ``paths``): the extraction records, whose status, timing
+    and patch counts are added as ``extract.*`` columns — Table 3 is about the extraction and
+    holds its numbers even when the evaluation of that wireframe failed.
+    """
+    rows = []
+    for i, p in enumerate(paths):
+        method, model = Path(p).parent.name, Path(p).stem
+        row = _flatten(_read_record(p, method, model))
+        row.setdefault("method", method)
+        row.setdefault("model", model)
+        if extract_paths is not None:
+            ext = _read_record(extract_paths[i], method, model)
+            row.update(_flatten({k: ext.get(k) for k in ("status", "timing", "n_patches",
+                                                         "n_proxies", "n_faces")}, "extract."))
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    for col in ("model", "method", "status", "stage", "reason"):
+        if col not in df:
+            df[col] = None
+    return df
+
+
+def _flatten(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, key + "."))
+        elif not isinstance(v, (list, tuple)):
+            out[key] = v
+    return out
+
+
+def read_summary(path) -> pd.DataFrame:
+    # only empty cells are missing: a model may well be called "NA" or "null"
+    return pd.read_csv(path, keep_default_na=False, na_values=[""])
+
+
+# --------------------------------------------------------------------------------------------
+# helpers
+
+
+def data_note(meshsets) -> str:
+    """What the meshes are, for every table's note."""
+    kinds = {m.get("type") for m in meshsets}
+    if kinds == {"standins"}:
+        what = ("Our meshes are stand-ins: parametric CAD models built by this project and named "
+                "after the paper's 12 meshes, not the paper's meshes (Gao et al. 2019)")
+    else:
+        sets = ", ".join(m["type"] + (f" {m['path']}" if m.get("path") else "") for m in meshsets)
+        what = (f"Our meshes come from the mesh sets {sets} (stand-ins where the set is 'standins'), "
+                f"not the paper's meshes (Gao et al. 2019)")
+    return (f"{what}. Columns marked 'paper' are the paper's own numbers for its own meshes of "
+            f"that name, so the comparison is of trends, not of values. Distances are fractions "
+            f"of the bounding-box diagonal. {NA_NOTE}")
+
+
+def _col(df: pd.DataFrame, *names):
+    """The first existing column among ``names`` (as a Series), else all-missing."""
+    for n in names:
+        if n in df:
+            return df[n]
+    return pd.Series([None] * len(df), index=df.index, dtype=object)
+
+
+def _value(df, model, method, *names):
+    """One cell of the long table: column ``names[0]`` (or a fallback) for (model, method);
+    None when the row is missing or its status is not ``ok``."""
+    row = df[(df["model"] == model) & (df["method"] == method)]
+    if row.empty or row["status"].iloc[0] != "ok":
+        return None
+    v = _col(row, *names).iloc[0]
+    return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
+
+
+def _value_any(df, model, method, *names):
+    """Like :func:`_value` but also for ``na`` rows (extraction numbers exist without a
+    reconstruction)."""
+    row = df[(df["model"] == model) & (df["method"] == method)]
+    if row.empty or row["status"].iloc[0] == "failed":
+        return None
+    v = _col(row, *names).iloc[0]
+    return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
+
+
+def _extracted(df, model, method, name):
+    """A number from the extraction record of (model, method), None unless it succeeded."""
+    row = df[(df["model"] == model) & (df["method"] == method)]
+    if row.empty or "extract.status" not in row or row["extract.status"].iloc[0] != "ok":
+        return None
+    v = _col(row, f"extract.{name}").iloc[0]
+    return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
+
+
+def _paper(table: dict, model: str, *keys):
+    v = table.get(model.lower())
+    for k in keys:
+        v = None if v is None else v[k] if not isinstance(v, dict) or k in v else None
+    return v
+
+
+# --------------------------------------------------------------------------------------------
+# the tables: each returns (DataFrame of raw values, {column: format}, caption)
+
+
+def table1(df, p):
+    rows = []
+    patch_methods = p.get("patch_methods", [])
+    for model in p["models"]:
+        r = {"Model": model, "Triangles": _first(df, model, "n_faces", "extract.n_faces")}
+        for m in patch_methods:
+            r[f"{p['labels'][m]} n"] = _extracted(df, model, m, "n_proxies")
+            r[f"{p['labels'][m]} patches"] = _extracted(df, model, m, "n_patches")
+        r["Patches (paper)"] = paper.TABLE1_PATCHES.get(model.lower())
+        r["Triangles (paper)"] = paper.TABLE3_TRIANGLES.get(model.lower())
+        rows.append(r)
+    return (pd.DataFrame(rows), {}, "Table 1: number of patches per mesh: n is the VSA proxy "
+            "count chosen by SWFG's patch-count search (or fixed in the config), as the paper's "
+            "'Patches Num' (Fig. 6 searches over it); 'patches' is the count left after merging, "
+            "splitting and smoothing. Beside the paper's Table 1.")
+
+
+def _first(df, model, *cols):
+    rows = df[(df["model"] == model)]
+    for col in cols:
+        vals = _col(rows, col).dropna() if len(rows) else []
+        if len(vals):
+            return vals.iloc[0]
+    return None
+
+
+def table2(df, p):
+    rows = []
+    fmt = {}
+    for model in p["models"]:
+        r = {"Model": model}
+        for m in p["methods"]:
+            lab = p["labels"][m]
+            r[f"{lab} Hausdorff"] = _value(df, model, m, "hausdorff", "distance.hausdorff")
+            r[f"{lab} RMS"] = _value(df, model, m, "rms", "distance.rms")
+        h, rms = (paper.TABLE2.get(model.lower()) or {}).get("SWFG", (None, None))
+        r["SWFG Hausdorff (paper)"], r["SWFG RMS (paper)"] = h, rms
+        rows.append(r)
+    out = pd.DataFrame(rows)
+    fmt = {c: "{:.4f}" for c in out.columns if c != "Model"}
+    return (out, fmt, "Table 2: Hausdorff and RMS distance between the surface reconstructed from "
+            "each method's wireframe and the original mesh, beside the paper's SWFG column "
+            "(its DFN/FASCC/FCNE columns: paper_table2). Our RMS pools both directions' squared "
+            "distances; the paper's RMS exceeds its Hausdorff in some cells, so it is not the "
+            "RMS of the same distances.")
+
+
+def table3(df, p):
+    rows = []
+    for model in p["models"]:
+        r = {"Model": model, "Triangles": _first(df, model, "n_faces", "extract.n_faces")}
+        for m in p["methods"]:
+            lab = p["labels"][m]
+            r[f"{lab} time (s)"] = _extracted(df, model, m, "timing.wall_s")
+        for m in p["methods"]:
+            lab = p["labels"][m]
+            r[f"{lab} CPU %"] = _extracted(df, model, m, "timing.cpu_percent")
+            r[f"{lab} peak memory (MB)"] = _extracted(df, model, m, "timing.peak_rss_mb")
+        r["SWFG time (s) (paper)"] = _paper(paper.TABLE3_TIME, model, "SWFG")
+        r["Triangles (paper)"] = paper.TABLE3_TRIANGLES.get(model.lower())
+        r["SWFG CPU % (paper)"] = paper.TABLE3_CPU_PERCENT.get(model.lower())
+        r["SWFG memory (MB) (paper)"] = paper.TABLE3_MEMORY_MB.get(model.lower())
+        rows.append(r)
+    out = pd.DataFrame(rows)
+    fmt = {c: "{:.3f}" if "time" in c else "{:.1f}" for c in out.columns
+           if c not in ("Model", "Triangles", "Triangles (paper)")}
+    return (out, fmt, "Table 3: extraction wall time (the extraction call only: imports and I/O "
+            "excluded), our triangle counts, CPU % (CPU time / wall time of the job process, "
+            "100 % = one core busy; the paper's CPU % is of its whole machine) and peak RSS of "
+            "the job process, beside the paper's Table 3 for SWFG (other methods: paper_table3). "
+            "Timings are from a shared 2-core machine and indicative only.")
+
+
+def sharp_ratio(df, p):
+    rows = []
+    for model in p["models"]:
+        r = {"Model": model}
+        for m in p["methods"]:
+            lab = p["labels"][m]
+            r[f"{lab} sharp ratio"] = _value_any(df, model, m, "sharp_ratio", "wireframe.sharp_ratio")
+            r[f"{lab} reconstruction"] = _value_any(df, model, m, "reconstruction_method",
+                                                   "reconstruction.method", "recon_method")
+        rows.append(r)
+    out = pd.DataFrame(rows)
+    fmt = {c: "{:.3f}" for c in out.columns if c.endswith("ratio")}
+    return (out, fmt, f"Sharp-segment ratio (sharp curves / all curves) per wireframe and the "
+            f"reconstruction it selects (< {p.get('sharp_ratio_threshold', 0.3)} → smooth, "
+            f"otherwise cycles; paper §3.3.1, Fig. 5).")
+
+
+GT_PREFIXES = ("groundtruth", "curves", "gt")
+
+
+def groundtruth(df, p):
+    rows = []
+    taus = [float(t) for t in p.get("taus", (0.01, 0.02))]
+    for model in p["models"]:
+        for m in p["methods"]:
+            r = {"Model": model, "Method": p["labels"][m]}
+            for subset in ("sharp", "all"):
+                for tau in taus:
+                    for k, lab in (("precision", "P"), ("recall", "R"), ("f1", "F1")):
+                        names = [f"{g}.{subset}.{k}@{tau:g}" for g in GT_PREFIXES]
+                        r[f"{subset} {lab}@{tau:g}"] = _value_any(df, model, m, *names)
+                r[f"{subset} Chamfer"] = _value_any(df, model, m, *[f"{g}.{subset}.chamfer"
+                                                                    for g in GT_PREFIXES])
+            rows.append(r)
+    out = pd.DataFrame(rows)
+    fmt = {c: "{:.3f}" if "Chamfer" not in c else "{:.4f}" for c in out.columns
+           if c not in ("Model", "Method")}
+    return (out, fmt, "Feature-curve precision (P), recall (R) and F1 of each wireframe against "
+            "the CAD model's B-rep curves, at distance thresholds τ (fractions of the diagonal), "
+            "for the sharp curves and for all non-seam curves, and the Chamfer distance; "
+            "N.A. also where the mesh came without CAD ground truth. Not in the paper.")
+
+
+def status(df, p):
+    cols = {"Model": "model", "Method": "method", "Status": "status", "Stage": "stage",
+            "Reason": "reason"}
+    out = pd.DataFrame({k: _col(df, v) for k, v in cols.items()})
+    out["Method"] = out["Method"].map(lambda m: p["labels"].get(m, m))
+    # a propagated failure names the stage where it happened (its "origin")
+    origin = _col(df, "origin")
+    out["Stage"] = origin.where(origin.notna(), out["Stage"])
+    out.loc[out["Status"] != "failed", "Stage"] = ""
+    out.loc[out["Status"] == "ok", "Reason"] = ""
+    return (out.sort_values(["Model", "Method"]).reset_index(drop=True), {},
+            "Status of every (model, method) evaluation: ok; na (the wireframe admits no "
+            "reconstruction, reason given); failed, with the stage where the failure happened "
+            "(mesh, extract or evaluate; later stages of that model are skipped) and the reason.")
+
+
+def paper_table1(df, p):
+    out = pd.DataFrame({"Mesh": list(paper.TABLE1_PATCHES),
+                        "Patches (paper)": list(paper.TABLE1_PATCHES.values())})
+    return out, {}, "The paper's Table 1 as published: SWFG patch count per mesh (its meshes)."
+
+
+def paper_table2(df, p):
+    rows = []
+    for model, by in paper.TABLE2.items():
+        r = {"Mesh": model}
+        for m in paper.METHODS:
+            r[f"{m} Hausdorff (paper)"], r[f"{m} RMS (paper)"] = by[m]
+        rows.append(r)
+    out = pd.DataFrame(rows)
+    return (out, {c: "{:.4f}" for c in out.columns if c != "Mesh"},
+            "The paper's Table 2 as published: Hausdorff and RMS of reconstructions from DFN, "
+            "FASCC, FCNE and SWFG wireframes on its meshes (N.A. as published).")
+
+
+def paper_table3(df, p):
+    rows = []
+    for model, by in paper.TABLE3_TIME.items():
+        r = {"Mesh": model, **{f"{m} time (s) (paper)": by[m] for m in paper.METHODS}}
+        r["Triangles (paper)"] = paper.TABLE3_TRIANGLES[model]
+        r["SWFG CPU % (paper)"] = paper.TABLE3_CPU_PERCENT[model]
+        r["SWFG memory (MB) (paper)"] = paper.TABLE3_MEMORY_MB[model]
+        rows.append(r)
+    out = pd.DataFrame(rows)
+    fmt = {c: "{:.4f}" for c in out.columns if "time" in c}
+    fmt.update({"SWFG CPU % (paper)": "{:.1f}", "SWFG memory (MB) (paper)": "{:.1f}"})
+    return (out, fmt, "The paper's Table 3 as published: running time per method (s), triangle "
+            "count, and SWFG's CPU and memory use, on its meshes and machine.")
+
+
+BUILDERS = {"table1_patches": table1, "table2_distance": table2, "table3_time": table3,
+            "sharp_ratio": sharp_ratio, "groundtruth": groundtruth, "status": status,
+            "paper_table1": paper_table1, "paper_table2": paper_table2,
+            "paper_table3": paper_table3}
+assert tuple(BUILDERS) == TABLES
+
+
+# --------------------------------------------------------------------------------------------
+# writing
+
+
+def formatted(df: pd.DataFrame, fmt: dict) -> pd.DataFrame:
+    """Strings for display: numbers by ``fmt`` (ints plain), missing as ``N.A.``."""
+    def cell(v, f):
+        if v is None or v is pd.NA or (isinstance(v, float) and math.isnan(v)):
+            return NA
+        if isinstance(v, bool) or isinstance(v, str):
+            return str(v)
+        if f and isinstance(v, (int, float)):
+            return f.format(v)
+        if isinstance(v, float) and v.is_integer():
+            return str(int(v))
+        return str(v)
+
+    return pd.DataFrame({c: [cell(v, fmt.get(c)) for v in df[c]] for c in df.columns})
+
+
+def _integer_columns(df: pd.DataFrame) -> pd.DataFrame:
+    """Counts read back as floats (missing cells make pandas use float) → nullable ints."""
+    df = df.copy()
+    for c in df.columns:
+        col = pd.to_numeric(df[c], errors="coerce") if df[c].dtype == object else df[c]
+        vals = col.dropna()
+        if (len(vals) and len(vals) == df[c].notna().sum() and pd.api.types.is_numeric_dtype(col)
+                and not pd.api.types.is_bool_dtype(col) and (vals == vals.round()).all()
+                and not fmt_is_float(c)):
+            df[c] = col.astype("Int64")
+    return df
+
+
+def fmt_is_float(column: str) -> bool:
+    """Columns that hold measurements (never shown as integers even when whole)."""
+    return any(k in column for k in ("Hausdorff", "RMS", "time", "CPU", "memory", "ratio",
+                                     "P@", "R@", "F1@", "Chamfer"))
+
+
+def write_table(df: pd.DataFrame, fmt: dict, caption: str, note: str, paths: dict) -> None:
+    """Write one table in every format in ``paths`` (``{"csv": path, "md": ..., ...}``)."""
+    df = _integer_columns(df)
+    shown = formatted(df, fmt)
+    if "csv" in paths:
+        head = "".join(f"# {line}\n" for line in (caption, note))
+        atomic_write(paths["csv"], head + df.to_csv(index=False, na_rep=NA))
+    if "md" in paths:
+        atomic_write(paths["md"], f"**{caption}**\n\n{shown.to_markdown(index=False)}\n\n"
+                                  f"*{note}*\n")
+    if "tex" in paths:
+        atomic_write(paths["tex"], shown.to_latex(index=False, caption=f"{caption} {note}",
+                                                  escape=True))
+    if "html" in paths:
+        body = shown.to_html(index=False, border=0, classes="swfg-table", escape=True)
+        atomic_write(paths["html"], _HTML.format(caption=html.escape(caption),
+                                                 note=html.escape(note), body=body))
+
+
+_HTML = """<!DOCTYPE html>
+<html><head><meta charset="utf-8"><style>
+body {{ font-family: sans-serif; font-size: 13px; }}
+table.swfg-table {{ border-collapse: collapse; }}
+table.swfg-table th, table.swfg-table td {{ padding: 2px 8px; text-align: right; }}
+table.swfg-table tr:nth-child(even) {{ background: #f3f3f3; }}
+</style></head><body>
+<p><b>{caption}</b></p>
+{body}
+<p><i>{note}</i></p>
+</body></html>
+"""
+
+
+def build_all(df: pd.DataFrame, params: dict) -> dict:
+    """``{name: (DataFrame, fmt, caption)}`` for every table in :data:`TABLES`."""
+    return {name: BUILDERS[name](df, params) for name in TABLES}
+
+
+def write_all(summary_csv, outputs: dict, params: dict) -> None:
+    """Build every table from the summary CSV and write the files named in ``outputs``
+    (keys ``{table}_{fmt}``, as the workflow's tables rule declares them)."""
+    df = read_summary(summary_csv)
+    note = data_note(params["meshsets"])
+    for name, (table, fmt, caption) in build_all(df, params).items():
+        paths = {f: outputs[f"{name}_{f}"] for f in TABLE_FORMATS if f"{name}_{f}" in outputs}
+        write_table(table, fmt, caption, note, paths)

@@ -1,0 +1,190 @@
+"""The real workflow end to end on two small meshes, one of them broken, in a temp directory:
+tables hold the good model's numbers and N.A. for the broken one; a rerun does nothing;
+touching one mesh reruns only that model's jobs and the aggregates; the report builds."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+pytestmark = pytest.mark.slow
+
+
+def _write_obj(path, V, F):
+    lines = [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in V] + [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in F]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _box(n=6):
+    """A closed box (1 x 0.6 x 0.4), each side an n x n grid: 12 n^2 triangles."""
+    import trimesh
+
+    m = trimesh.creation.box(extents=(1.0, 0.6, 0.4))
+    for _ in range(int(np.log2(n))):
+        m = m.subdivide()
+    return np.asarray(m.vertices), np.asarray(m.faces)
+
+
+def snakemake(workdir, *args, timeout=300):
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory",
+           str(workdir), "--configfile", str(workdir / "config.yaml"),
+           "--profile", str(ROOT / "workflow" / "profiles" / "default"), *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-5000:]
+    return proc.stdout + proc.stderr
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    work = tmp_path_factory.mktemp("wf")
+    meshes = work / "meshes"
+    meshes.mkdir()
+    V, F = _box(4)
+    _write_obj(meshes / "good.obj", V, F)
+    Vb = V.copy()
+    Vb[3, 1] = np.nan  # a defect the mesh stage must refuse, naming the file
+    _write_obj(meshes / "broken.obj", Vb, F)
+    cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}],
+           "fixed_patches": {"good": 6}, "timeouts": {"extract": 120, "evaluate": 120}}
+    (work / "config.yaml").write_text(json.dumps(cfg))  # JSON is YAML
+    log = snakemake(work, "--cores", "2")
+    return work, log
+
+
+def _table(work, name):
+    t = pd.read_csv(work / "results" / "tables" / f"{name}.csv", comment="#", keep_default_na=False)
+    return t.set_index("Model")
+
+
+def test_tables_have_good_numbers_and_na_for_broken(run):
+    work, _ = run
+    t2 = _table(work, "table2_distance")
+    for method, label in (("swfg", "SWFG"), ("dihedral", "Dihedral"), ("crest", "Crest lines")):
+        rec = json.loads((work / "results" / "metrics" / method / "good.json").read_text())
+        assert rec["status"] in ("ok", "na"), rec
+        if rec["status"] == "ok":
+            assert float(t2.loc["good", f"{label} Hausdorff"]) == pytest.approx(rec["hausdorff"])
+            assert float(t2.loc["good", f"{label} RMS"]) == pytest.approx(rec["rms"])
+        assert t2.loc["broken", f"{label} Hausdorff"] == "N.A."
+        broken = json.loads((work / "results" / "metrics" / method / "broken.json").read_text())
+        assert broken["status"] == "failed" and broken["origin"] == "mesh"
+        assert "broken.obj" in broken["reason"] and "non-finite" in broken["reason"]
+    # a box's wireframe is its 12 sharp edges: SWFG and the dihedral baseline rebuild it exactly
+    assert float(t2.loc["good", "SWFG Hausdorff"]) < 1e-6
+    assert float(t2.loc["good", "Dihedral Hausdorff"]) < 1e-6
+    t1 = _table(work, "table1_patches")
+    assert int(t1.loc["good", "SWFG n"]) == 6 and t1.loc["broken", "SWFG n"] == "N.A."
+    t3 = _table(work, "table3_time")
+    assert int(t3.loc["good", "Triangles"]) == 192 and float(t3.loc["good", "SWFG time (s)"]) > 0
+    assert t3.loc["broken", "SWFG time (s)"] == "N.A."
+    status = pd.read_csv(work / "results" / "tables" / "status.csv", comment="#", keep_default_na=False)
+    assert set(status[status.Model == "broken"].Status) == {"failed"}
+    for f in ("table2_bars.png", "methods/good.png", "panel/swfg/good.png", "search/swfg/good.png",
+              "panel/swfg/broken.png"):
+        assert (work / "results" / "figures" / f).read_bytes()[:4] == b"\x89PNG", f
+    assert any((work / "results" / "benchmarks" / "extract" / "swfg").glob("good.tsv"))
+    assert "done in" in (work / "results" / "logs" / "extract" / "swfg" / "good.log").read_text()
+
+
+def test_rerun_does_nothing(run):
+    work, _ = run
+    assert "Nothing to be done" in snakemake(work, "--cores", "2")
+
+
+def test_touch_reruns_only_that_model(run):
+    work, _ = run
+    # Snakemake >= 9 reruns on a newer input only if its checksum changed (files <= 1 MB),
+    # so the "touch" edits the file: a comment line, same mesh
+    src = work / "meshes" / "good.obj"
+    src.write_text(src.read_text() + "# edited\n")
+    later = time.time() + 5
+    os.utime(src, (later, later))
+    plan = snakemake(work, "--cores", "2", "-n")
+    wildcards = re.findall(r"wildcards: (.*)", plan)
+    assert wildcards and all("model=good" in w for w in wildcards), wildcards
+    rules = set(re.findall(r"rule (\w+):", plan))
+    assert {"mesh", "extract", "extract_with_patches", "evaluate", "collect_metrics",
+            "tables", "figure_bars"} <= rules
+    n_jobs = int(re.search(r"total\s+(\d+)", plan).group(1))
+    # mesh + 3 extract + 3 evaluate + 3 figures of good; collect, tables, bars, all
+    assert n_jobs == 14, plan[-2000:]
+
+
+def test_report_builds(run):
+    work, _ = run
+    snakemake(work, "--cores", "1", "--report", "results/report.html")
+    html = (work / "results" / "report.html").read_text(errors="replace")
+    assert "table2_distance" in html and "panel" in html
+
+
+def _plan_dir(tmp_path, extra=None):
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    V, F = _box(2)
+    _write_obj(meshes / "m1.obj", V, F)
+    cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}], **(extra or {})}
+    (tmp_path / "config.yaml").write_text(json.dumps(cfg))
+    return tmp_path
+
+
+def test_new_method_is_one_config_entry(tmp_path):
+    work = _plan_dir(tmp_path, {"methods": {"mine": {"entry": "baselines.dihedral:extract",
+                                                     "params": {"angle_deg": 45}}}})
+    plan = snakemake(work, "-n", "--cores", "2")
+    assert "wildcards: method=mine, model=m1" in plan
+    assert re.search(r"evaluate\s+4\b", plan)  # swfg, dihedral, crest + mine
+
+
+def test_slurm_profile_dry_run_resolves(tmp_path):
+    work = _plan_dir(tmp_path)
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory", str(work),
+           "--configfile", str(work / "config.yaml"), "-n",
+           "--profile", str(ROOT / "workflow" / "profiles" / "slurm")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=work)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert re.search(r"total\s+\d+", proc.stdout + proc.stderr)
+
+
+def test_lint_reports_only_conda_advice():
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], capture_output=True,
+                          text=True, timeout=120, cwd=ROOT)
+    out = proc.stdout + proc.stderr
+    titles = re.findall(r"^    \* (.+?):?$", out, flags=re.M)
+    assert titles or "Lints for" not in out  # the lint blocks were parsed
+    # the project's environment is its .venv (pyproject.toml), not per-rule conda envs
+    assert all(t.startswith("Specify a conda environment") for t in titles), titles
+
+
+def test_config_lists_every_method_parameter():
+    """config/config.yaml spells out every parameter of each method (and nothing unknown)."""
+    import dataclasses
+
+    import yaml
+
+    from baselines.crest import CrestParams
+    from baselines.dihedral import DihedralParams
+    from swfg.pipeline import SWFGParams
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"]
+    # n_patches comes from fixed_patches; from_config fills the rest
+    for name, cls, implicit in (("swfg", SWFGParams, {"n_patches"}),
+                                ("dihedral", DihedralParams, set()),
+                                ("crest", CrestParams, set())):
+        known = {f.name for f in dataclasses.fields(cls)}
+        given = set(cfg[name]["params"]) | set(cfg[name].get("from_config", {})) | implicit
+        assert given == known, (name, sorted(known - given), sorted(given - known))
+        # the shipped config states the library defaults: change both together
+        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+        for k, v in cfg[name]["params"].items():
+            d = defaults[k]
+            assert (list(d) if isinstance(d, tuple) else d) == v, (name, k, v, d)

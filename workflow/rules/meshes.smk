@@ -1,0 +1,27 @@
+# Mesh stage: build (stand-ins, CAD) or load (mesh files), validate, normalise (bbox diagonal 1),
+# ground truth from the B-rep when the source is CAD, and a preview picture.
+
+
+rule mesh:
+    input:
+        source=lambda w: stages.source_inputs(MODELS[w.model]),
+    output:
+        mesh="results/meshes/{model}.ply",
+        gt="results/meshes/{model}.gt.json",
+        preview=report(
+            "results/meshes/{model}.png",
+            caption="../report/mesh.rst",
+            category="Meshes",
+            labels={"model": "{model}"},
+        ),
+        record="results/meshes/{model}.record.json",
+    params:
+        spec=lambda w: MODELS[w.model],
+    resources:
+        runtime=int(config["timeouts"]["mesh"] // 60 + 1),
+    log:
+        "results/logs/mesh/{model}.log",
+    benchmark:
+        "results/benchmarks/mesh/{model}.tsv"
+    script:
+        "../scripts/mesh.py"
