@@ -63,7 +63,7 @@ def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
         row.setdefault("model", model)
         if extract_paths is not None:
             ext = _read_record(extract_paths[i], method, model)
-            row.update(_flatten({k: ext.get(k) for k in ("status", "timing", "n_patches",
+            row.update(_flatten({k: ext.get(k) for k in ("status", "timing", "stages", "n_patches",
                                                          "n_proxies", "n_faces")}, "extract."))
         rows.append(row)
     df = pd.DataFrame(rows)
@@ -204,12 +204,17 @@ def table2(df, p):
 
 
 def table3(df, p):
+    # methods whose extraction records a search stage (one reconstruction + Hausdorff per n)
+    col = df["extract.stages.search_s"] if "extract.stages.search_s" in df else pd.Series(dtype=float)
+    searching = set(df.loc[col.notna() & (col > 0), "method"]) if len(col) else set()
     rows = []
     for model in p["models"]:
         r = {"Model": model, "Triangles": _first(df, model, "n_faces", "extract.n_faces")}
         for m in p["methods"]:
             lab = p["labels"][m]
             r[f"{lab} time (s)"] = _extracted(df, model, m, "timing.wall_s")
+            if m in searching:  # SWFG's time includes its patch-count search
+                r[f"{lab} search time (s)"] = _extracted(df, model, m, "stages.search_s")
         for m in p["methods"]:
             lab = p["labels"][m]
             r[f"{lab} CPU %"] = _extracted(df, model, m, "timing.cpu_percent")
@@ -223,7 +228,8 @@ def table3(df, p):
     fmt = {c: "{:.3f}" if "time" in c else "{:.1f}" for c in out.columns
            if c not in ("Model", "Triangles", "Triangles (paper)")}
     return (out, fmt, "Table 3: extraction wall time (the extraction call only: imports and I/O "
-            "excluded), our triangle counts, CPU % (CPU time / wall time of the job process, "
+            "excluded; for SWFG including the patch-count search, whose share is shown), our "
+            "triangle counts, CPU % (CPU time / wall time of the job process, "
             "100 % = one core busy; the paper's CPU % is of its whole machine) and peak RSS of "
             "the job process, beside the paper's Table 3 for SWFG (other methods: paper_table3). "
             "Timings are from a shared 2-core machine and indicative only.")
