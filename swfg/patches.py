@@ -13,6 +13,8 @@ vertex, so each round's moves are independent of each other.
 """
 from __future__ import annotations
 
+import heapq
+
 import numpy as np
 
 from .mesh import Topology
@@ -55,12 +57,13 @@ def merge_coplanar(topo: Topology, labels, angle_deg: float = 10.0) -> np.ndarra
         labels = compact(target[labels])
 
 
-def normal_variance(topo: Topology, labels) -> np.ndarray:
+def normal_variance(topo: Topology, labels, faces=None) -> np.ndarray:
     """(k,) alpha of each patch (Eq. 1-2): ``mean_i |q_i - q_bar|^2`` over its face normals ``q_i``,
-    ``q_bar`` their plain (unweighted, as in Eq. 2) mean."""
+    ``q_bar`` their plain (unweighted, as in Eq. 2) mean. With ``faces``, ``labels`` label only
+    those faces (a part of the mesh)."""
     labels = np.asarray(labels, dtype=np.int64)
     k = int(labels.max()) + 1
-    q = topo.face_normals
+    q = topo.face_normals if faces is None else topo.face_normals[faces]
     cnt = np.bincount(labels, minlength=k).astype(float)
     qbar = np.stack([np.bincount(labels, weights=q[:, c], minlength=k) for c in range(3)], axis=1)
     qbar /= cnt[:, None]
@@ -87,19 +90,39 @@ def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10,
     """
     labels = compact(labels)
     scratch = np.full(len(labels) + 1, -1, dtype=np.int64)
+    if max_patches is not None:
+        return _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch)
     while True:
-        a = normal_variance(topo, labels)
-        bad = np.flatnonzero(a > alpha)
+        bad = np.flatnonzero(normal_variance(topo, labels) > alpha)
         if len(bad) == 0:
             return labels
-        if max_patches is not None:
-            if labels.max() + 1 >= max_patches:
-                return labels
-            area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
-            bad = bad[[np.argmax(area[bad] * a[bad])]]
         for r in bad:  # new halves get fresh labels, so the old ids of `bad` stay valid
             labels = split_labels(topo, labels, int(r), max_iter, scratch)
         labels = compact(labels)
+
+
+def _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch):
+    """Bounded :func:`separate`: a heap of patches above ``alpha`` keyed by ``area · alpha``;
+    each split re-scores only its two halves."""
+    a = normal_variance(topo, labels)
+    area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
+    heap = [(-area[r] * a[r], int(r)) for r in np.flatnonzero(a > alpha)]
+    heapq.heapify(heap)
+    k = int(labels.max()) + 1
+    while heap and k < max_patches:
+        _, r = heapq.heappop(heap)
+        faces = np.flatnonzero(labels == r)
+        labels = split_labels(topo, labels, r, max_iter, scratch)
+        if labels.max() + 1 == k:  # a single face: nothing to split
+            continue
+        half = (labels[faces] == k).astype(np.int64)  # 0: stays r, 1: the new patch k
+        ah = normal_variance(topo, half, faces)
+        areas = np.bincount(half, weights=topo.face_areas[faces], minlength=2)
+        for h, label in enumerate((r, k)):
+            if ah[h] > alpha:
+                heapq.heappush(heap, (-areas[h] * ah[h], label))
+        k += 1
+    return compact(labels)
 
 
 # --------------------------------------------------------------------------------------------
