@@ -46,9 +46,14 @@ def run() -> dict:
     d = surface_distance(V, F, r.V, r.F)
     out.update(hausdorff=d["hausdorff"], rms=d["rms"], n_samples_ab=d["n_samples_ab"],
                n_samples_ba=d["n_samples_ba"])
-    for spf in (10, 5):  # the configured 10 per face, and what half of it costs
+    for spf in (10, 5):  # the configured 10 per face, and what half of it costs (one process)
         w, c = best_wall_cpu(lambda: surface_distance(V, F, r.V, r.F, samples_per_face=spf))
         out[f"distance_{spf}_per_face_s"], out[f"distance_{spf}_per_face_cpu_s"] = w, c
+    # the two directions in two processes (the CLI's and the workflow's setting); CPU time of
+    # this process is not meaningful here, so wall only
+    par = lambda: surface_distance(V, F, r.V, r.F, samples_per_face=10, workers=2)  # noqa: E731
+    assert surface_distance(V, F, r.V, r.F, workers=2) == d  # same numbers as one process
+    out["distance_10_per_face_2workers_s"] = round(best_of(par, 3), 4)
     gt = {"curves": [{"vertices": c.vertices, "sharp": c.sharp, "seam": False} for c in curves[::2]]}
     out["curve_metrics_s"] = round(best_of(lambda: curve_metrics(V, wf, gt), 3), 4)
     bars = {"reconstruct_s": 1.0, "distance_s": 1.0, "curve_metrics_s": 0.3}
@@ -56,7 +61,7 @@ def run() -> dict:
     out["checks"] = {
         "reconstruct_cycles_s<=1.0": out["reconstruct_cycles_s"] <= bars["reconstruct_s"],
         "reconstruct_smooth_s<=1.0": out["reconstruct_smooth_s"] <= bars["reconstruct_s"],
-        "distance_10_per_face_s<=1.0": out["distance_10_per_face_s"] <= bars["distance_s"],
+        "distance_10_per_face_2workers_s<=1.0": out["distance_10_per_face_2workers_s"] <= bars["distance_s"],
         "curve_metrics_s<=0.3": out["curve_metrics_s"] <= bars["curve_metrics_s"],
     }
     return out

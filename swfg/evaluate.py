@@ -35,7 +35,8 @@ def check_same_mesh(V, F, info: dict, what: str) -> None:
 
 def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
              sharp_ratio_threshold: float = 0.3, samples_per_face: float = 10, seed: int = 0,
-             gt_spacing: float = 0.005, taus=(0.01, 0.02), topo: Topology | None = None) -> dict:
+             gt_spacing: float = 0.005, taus=(0.01, 0.02), topo: Topology | None = None,
+             workers: int = 1) -> dict:
     """Reconstruct ``wf`` on ``(V, F)`` and measure the result.
 
     Parameters
@@ -44,7 +45,7 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     wf : swfg.wireframe.Wireframe
     gt : ground-truth dict (swfg.groundtruth.read) or None
     reconstruction : "auto" | "cycles" | "smooth" (swfg.reconstruct.reconstruct)
-    sharp_ratio_threshold, samples_per_face, seed : see reconstruct / surface_distance
+    sharp_ratio_threshold, samples_per_face, seed, workers : see reconstruct / surface_distance
     gt_spacing, taus : see curve_metrics
     topo : Topology of ``(V, F)``, reused when given
 
@@ -72,7 +73,8 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     timing = {"reconstruct": t_rec}
     out = {"status": rec.status, "reason": rec.reason}
     if rec.status == "ok":
-        dist, timing["distance"] = measure(surface_distance, V, F, rec.V, rec.F, samples_per_face, seed)
+        dist, timing["distance"] = measure(surface_distance, V, F, rec.V, rec.F, samples_per_face, seed,
+                                           workers)
         out.update({k: dist[k] for k in DISTANCE_KEYS})
     else:
         out.update(dict.fromkeys(DISTANCE_KEYS))
@@ -101,6 +103,8 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--samples-per-face", type=float, default=10,
                         help="surface samples per direction per face of the larger mesh (default: 10)")
     parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
+    parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
+                        help="processes for the two distance directions (default: 2)")
     return parser
 
 
@@ -120,7 +124,7 @@ def cli_evaluate(args) -> int:
     gt = groundtruth.read(args.gt) if args.gt else None
     res = evaluate(V, F, wf, gt=gt, reconstruction=args.method,
                    sharp_ratio_threshold=args.sharp_ratio_threshold,
-                   samples_per_face=args.samples_per_face, seed=args.seed)
+                   samples_per_face=args.samples_per_face, seed=args.seed, workers=args.workers)
     rec = res.pop("reconstruction")
     record = {"format": FORMAT, "mesh": mesh_info(V, F), "mesh_path": str(args.mesh),
               "wire_path": str(args.wire), "extractor": wf.method, **res,

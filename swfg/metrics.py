@@ -87,7 +87,13 @@ def _one_side(P, V, F, maxdist):
     return float(r["max"]), float(r["mean"]), float(r["RMS"]), int(r["n_samples"])
 
 
-def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0) -> dict:
+def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
+    """One direction: seeded samples on ``(Vs, Fs)`` measured against ``(Vt, Ft)``."""
+    return _one_side(sample_surface(Vs, Fs, n_samples, seed), Vt, Ft, maxdist)
+
+
+def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0,
+                     workers: int = 1) -> dict:
     """Symmetric Hausdorff distance and RMS between meshes A and B (Eq. 4–6).
 
     Each direction samples one mesh (:func:`sample_surface`: vertices + edges + faces,
@@ -109,6 +115,8 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
     Fa, Fb : (m, 3) int
     samples_per_face : samples per direction per face of the larger mesh
     seed : sampling seed (direction A→B uses ``seed``, B→A ``seed + 1``)
+    workers : 2 measures the two directions in two forked processes (same result, about half the
+        wall time; pymeshlab holds the GIL, so threads would not help)
 
     Returns
     -------
@@ -121,8 +129,16 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
     n_target = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
     both = np.concatenate([Va, Vb])
     maxdist = 2.0 * float(np.linalg.norm(np.ptp(both, axis=0))) + 1e-12
-    h_ab, mean_ab, rms_ab, n_ab = _one_side(sample_surface(Va, Fa, n_target, seed), Vb, Fb, maxdist)
-    h_ba, mean_ba, rms_ba, n_ba = _one_side(sample_surface(Vb, Fb, n_target, seed + 1), Va, Fa, maxdist)
+    jobs = [(Va, Fa, Vb, Fb, n_target, seed, maxdist), (Vb, Fb, Va, Fa, n_target, seed + 1, maxdist)]
+    if workers > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as ex:
+            ab, ba = ex.map(_direction, *zip(*jobs))
+    else:
+        ab, ba = (_direction(*j) for j in jobs)
+    (h_ab, mean_ab, rms_ab, n_ab), (h_ba, mean_ba, rms_ba, n_ba) = ab, ba
     N = n_ab + n_ba
     return {"hausdorff": max(h_ab, h_ba),
             "rms": float(np.sqrt((n_ab * rms_ab**2 + n_ba * rms_ba**2) / N)),

@@ -231,7 +231,8 @@ def evaluate(job: dict) -> None:
     if read_json(inp["gt"]).get("format") != GT_NONE:
         gt = groundtruth.read(inp["gt"])
     _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
-    res = dict(run_evaluate(V, F, wf, gt=gt, **p["evaluate"]))
+    # the two distance directions run in parallel when the rule grants two threads
+    res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)), **p["evaluate"]))
     recon = res.pop("reconstruction", None)
     status = res.pop("status", "ok")
     if recon is not None and getattr(recon, "status", "ok") == "ok" and recon.V is not None:

@@ -149,3 +149,10 @@ def test_measure_reports_wall_cpu_and_memory():
     assert t["wall_s"] >= 0.05 and t["cpu_s"] < t["wall_s"] and t["peak_rss_mb"] > 1
     res, t = measure(sum, [1, 2, 3])
     assert res == 6
+
+
+def test_two_workers_give_the_same_numbers():
+    a = trimesh.creation.icosphere(3)
+    b = trimesh.creation.box(extents=(1.5, 1.5, 1.5))
+    args = (a.vertices, a.faces, b.vertices, np.asarray(b.faces))
+    assert surface_distance(*args, workers=2) == surface_distance(*args, workers=1)

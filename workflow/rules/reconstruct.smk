@@ -15,6 +15,7 @@ rule evaluate:
         recon="results/recon/{method}/{model}.ply",
     params:
         evaluate=stages.evaluate_params(config),
+    threads: 2  # the two Hausdorff directions are measured in parallel
     resources:
         runtime=int(config["timeouts"]["evaluate"] // 60 + 1),
     log:
