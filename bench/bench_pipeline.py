@@ -13,7 +13,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from bench.common import in_subprocess
+from bench.common import in_subprocess, warm_numba_cache
 
 N_TRIANGLES = 50_000
 BAR_S = 1.5
@@ -40,6 +40,7 @@ print(json.dumps({{"wall_s": wall, "cpu_s": cpu, "peak_rss_mb": resource.getrusa
 
 
 def run(models=None) -> dict:
+    warm_numba_cache()
     from swfg import datasets
     from swfg.paper import TABLE1_PATCHES
 

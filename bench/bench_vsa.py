@@ -14,7 +14,7 @@ import os
 import tempfile
 import time
 
-from bench.common import best_of, cad_mesh, in_subprocess, peak_rss_mb
+from bench.common import best_of, cad_mesh, in_subprocess, peak_rss_mb, warm_numba_cache
 
 BARS = {"lloyd_30_wall_s": 0.5, "search_wall_s": 10.0, "peak_rss_mb": 300.0}
 
@@ -88,6 +88,7 @@ def _measure(path: str) -> dict:
 
 def run() -> dict:
     """Mesh the part here, measure in a fresh interpreter (its peak RSS is VSA's, not gmsh's)."""
+    warm_numba_cache()
     import numpy as np
 
     V, F = cad_mesh(50_000)

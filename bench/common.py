@@ -61,3 +61,16 @@ def in_subprocess(code: str) -> dict:
 
 def rng(seed: int = 0):
     return np.random.default_rng(seed)
+
+
+def warm_numba_cache() -> None:
+    """Compile every numba kernel once in a throw-away process, so the measured processes load
+    them from numba's on-disk cache (a cold compile adds ~170 MB to a process's peak RSS; it
+    happens once after each change of the kernels' source files)."""
+    in_subprocess(
+        "import json, numpy as np, trimesh\n"
+        "from swfg.mesh import normalize\n"
+        "from swfg.pipeline import extract_full\n"
+        "ico = trimesh.creation.icosphere(3)\n"
+        "extract_full(normalize(np.asarray(ico.vertices))[0], np.asarray(ico.faces), {'n_patches': 4})\n"
+        "print(json.dumps({}))\n")
