@@ -187,29 +187,26 @@ def test_gmsh_examples():
     assert "t20_data" not in specs  # same bytes as component8: listed once
 
 
-def test_gmsh_assembly_keeps_touching_parts_apart(tmp_path):
-    """as1-tu-203 is an assembly of touching solids: each stays a closed component (merging
-    their coincident vertices would make non-manifold edges)."""
+def _gmsh_example(name):
     import warnings
 
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
+        warnings.simplefilter("ignore")  # the skipped-copy warnings, tested above
         specs = list_models({"type": "gmsh-examples", "n_triangles": 3000})
-    if "as1-tu-203" not in specs:
-        pytest.skip("as1-tu-203.stp not shipped with this gmsh")
-    rep = build(specs["as1-tu-203"], tmp_path / "a.ply", tmp_path / "a.gt.json")
+    if name not in specs:
+        pytest.skip(f"{name} not shipped with this gmsh")
+    return specs[name]
+
+
+def test_gmsh_assembly_keeps_touching_parts_apart(tmp_path):
+    """as1-tu-203 is an assembly of touching solids: each stays a closed component (merging
+    their coincident vertices would make non-manifold edges)."""
+    rep = build(_gmsh_example("as1-tu-203"), tmp_path / "a.ply", tmp_path / "a.gt.json")
     assert rep["watertight"] and rep["components"] > 1 and rep["repairs"]["coincident_vertices_kept"] > 0
 
 
 def test_gmsh_example_builds_with_gt(tmp_path):
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        specs = list_models({"type": "gmsh-examples", "n_triangles": 3000})
-    if "component8" not in specs:
-        pytest.skip("component8.step not shipped with this gmsh")
-    rep = build(specs["component8"], tmp_path / "c.ply", tmp_path / "c.gt.json")
+    rep = build(_gmsh_example("component8"), tmp_path / "c.ply", tmp_path / "c.gt.json")
     assert rep["watertight"] and rep["n_gt_curves"] > 0
 
 
