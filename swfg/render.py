@@ -1,9 +1,9 @@
-"""Fast, dependency-light mesh pictures for previews, the CLI and the paper-style figures.
+"""Mesh pictures for previews, the CLI and the paper-style figures.
 
 Orthographic projection plus a painter's algorithm over one matplotlib ``PolyCollection`` in which
 triangles and curve segments are sorted together by depth: curves are hidden where the surface is
-in front of them, and a 50k-triangle mesh draws in about a second (mplot3d is several times slower
-and sorts curves separately from faces, so it shows hidden curves).
+in front of them. mplot3d depth-sorts each collection on its own, so curves drawn over a mesh there
+show through it. A 50k-triangle PNG takes about 0.5 s here, as long as with mplot3d.
 """
 from __future__ import annotations
 

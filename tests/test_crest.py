@@ -11,14 +11,12 @@ from scipy.spatial.transform import Rotation
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.crest import beta, crest_lines, filter_beta, filter_ohtake
 from swfg.curvature import curvature, rms_curvature
-from swfg.mesh import Topology, validate
+from swfg.mesh import Topology
+from shapes import topology
 
 FILLET = 0.1  # unit box, fillet radius
 
 
-def _topo(V, F):
-    V, F, _ = validate(V, F)
-    return Topology(V, F)
 
 
 def rounded_cube(n_triangles=20000):
@@ -33,14 +31,14 @@ def rounded_cube(n_triangles=20000):
 
 @pytest.fixture(scope="module")
 def rcube():
-    topo = _topo(*rounded_cube())
+    topo = topology(*rounded_cube())
     return topo, curvature(topo)
 
 
 @pytest.fixture(scope="module")
 def ellipsoid():
     s = trimesh.creation.icosphere(5)
-    topo = _topo(s.vertices * [1.0, 0.7, 0.45], s.faces)
+    topo = topology(s.vertices * [1.0, 0.7, 0.45], s.faces)
     return topo, curvature(topo)
 
 
@@ -121,7 +119,7 @@ def test_valleys_are_ridges_of_the_flipped_surface(rcube):
 
 def test_sphere_has_no_crest_after_filtering():
     s = trimesh.creation.icosphere(5, radius=0.3)
-    topo = _topo(s.vertices, s.faces)
+    topo = topology(s.vertices, s.faces)
     c = curvature(topo)
     lines = crest_lines(topo, c)
     assert lines  # umbilic everywhere: e_max is noise and crosses zero ...
@@ -182,7 +180,7 @@ def test_crest_counts_stable_under_rotation_and_scale(seed, scale):
     R = Rotation.random(random_state=seed).as_matrix()
 
     def kept(V):
-        topo = _topo(V, F)
+        topo = topology(V, F)
         return filter_ohtake(crest_lines(topo, curvature(topo)), 1.0)
 
     a, b = kept(V), kept(scale * V @ R.T)

@@ -10,12 +10,10 @@ from scipy.spatial.transform import Rotation
 
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.curvature import curvature, neighbourhoods, rms_curvature
-from swfg.mesh import Topology, validate
+from swfg.mesh import Topology
+from shapes import topology
 
 
-def _topo(V, F):
-    V, F, _ = validate(V, F)
-    return Topology(V, F)
 
 
 def torus_mesh(R=1.0, r=0.35, nu=200, nv=50):
@@ -39,13 +37,13 @@ def cylinder():
         g.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1.0)
         g.model.occ.synchronize()
         cm = mesh_current_model(g, 20000)
-    return _topo(cm.V, cm.F)
+    return topology(cm.V, cm.F)
 
 
 def test_sphere_principal_curvatures():
     r = 2.0
     s = trimesh.creation.icosphere(5, radius=r)  # 20480 faces
-    topo = _topo(s.vertices, s.faces)
+    topo = topology(s.vertices, s.faces)
     c = curvature(topo)
     for k in (c.k_max, c.k_min):
         assert np.mean(np.abs(k - 1 / r)) / (1 / r) < 0.02
@@ -82,7 +80,7 @@ def test_torus_principal_curvatures():
     R, r = 1.0, 0.35
     V, F, _u, v = torus_mesh(R, r)  # 20000 faces
     assert len(F) == 20000
-    c = curvature(_topo(V, F))
+    c = curvature(topology(V, F))
     k1 = np.full(len(V), 1 / r)  # around the tube
     k2 = np.cos(v) / (R + r * np.cos(v))  # around the axis: negative on the inner side
     ka, kb = np.maximum(k1, k2), np.minimum(k1, k2)
@@ -109,7 +107,7 @@ def test_extremality_of_a_cubic_height_field():
     idx = np.arange(n * n).reshape(n, n)
     q = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], -1).reshape(-1, 4)
     F = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
-    topo = _topo(V, F)
+    topo = topology(V, F)
     c = curvature(topo)
     o = int(np.argmin(np.linalg.norm(topo.V, axis=1)))
     assert c.normals[o, 2] > 0.999
@@ -127,7 +125,7 @@ def test_boundary_and_flat_patch():
     # an open mesh: drop the top faces of a subdivided box
     keep = g.triangles_center[:, 2] < 0.49
     V, F = g.vertices, g.faces[keep]
-    topo = _topo(V, F)
+    topo = topology(V, F)
     c = curvature(topo)
     assert np.isfinite(np.c_[c.k_max, c.k_min, c.e_max, c.e_min]).all()
     bottom = np.abs(topo.V[:, 2] + 0.5) < 1e-9
@@ -139,7 +137,7 @@ def test_neighbourhoods_grow_small_rings():
     # a single fan of 4 triangles: 2-rings have < 10 points, no 3-ring gives more; must not crash
     V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0.1]], float)
     F = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1]])
-    topo = _topo(V, F)
+    topo = topology(V, F)
     R = neighbourhoods(topo)
     assert (np.diff(R.indptr) == 4).all()
     assert not R.diagonal().any()
@@ -150,7 +148,7 @@ def test_neighbourhoods_grow_small_rings():
 def test_bad_min_points():
     s = trimesh.creation.icosphere(1)
     with pytest.raises(ValueError, match="min_points"):
-        curvature(_topo(s.vertices, s.faces), min_points=3)
+        curvature(topology(s.vertices, s.faces), min_points=3)
 
 
 _SPHERE3 = trimesh.creation.icosphere(3)
@@ -162,8 +160,8 @@ def test_rotation_and_scale_covariance(seed, scale):
     """Curvatures are rotation invariant and scale as 1/scale."""
     V, F = _SPHERE3.vertices * [1.0, 0.8, 0.6], _SPHERE3.faces
     R = Rotation.random(random_state=seed).as_matrix()
-    c0 = curvature(_topo(V, F))
-    c1 = curvature(_topo(scale * V @ R.T, F))
+    c0 = curvature(topology(V, F))
+    c1 = curvature(topology(scale * V @ R.T, F))
     assert np.allclose(c1.k_max * scale, c0.k_max, rtol=1e-6, atol=1e-6)
     assert np.allclose(c1.k_min * scale, c0.k_min, rtol=1e-6, atol=1e-6)
     assert np.allclose(np.abs(c1.e_max) * scale**2, np.abs(c0.e_max), rtol=1e-5, atol=1e-5)
