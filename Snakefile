@@ -1,7 +1,8 @@
 # swfg-bench: SWFG and baselines over mesh sets -> wireframes -> reconstructions -> metrics
 # -> tables, figures and `snakemake --report`. Settings: config/config.yaml (schema:
-# config/schema.yaml). Jobs run through swfg.runner: a model that fails gets a
-# `status: failed` record and shows as N.A.; every other model completes.
+# config/schema.yaml; method parameters: their library defaults). Jobs run through
+# swfg.harness: a model that fails gets a `status: failed` record and shows as N.A.; every other
+# model completes.
 from snakemake.utils import min_version, validate
 
 min_version("8.0")

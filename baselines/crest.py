@@ -9,7 +9,7 @@ Each curve keeps the exact sub-edge polyline of its source line in ``points``.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -17,8 +17,7 @@ from swfg import crest as crest_mod
 from swfg import wireframe as wfm
 from swfg.curvature import curvature
 from swfg.mesh import Topology
-
-from .dihedral import is_number, parse_params, split_and_prune
+from swfg.params import check, is_number
 
 FILTERS = ("ohtake", "beta", "none")
 
@@ -29,32 +28,24 @@ class CrestParams:
     RMS curvature of the mesh, Eq. 10) or "none"; T: Ohtake threshold (dimensionless, since
     ∫|k| ds is scale-free); l_ref: β-filter reference length as a fraction of the diagonal;
     kinds: "ridge" and/or "valley"; min_length: curves shorter than this fraction of the diagonal
-    are dropped after splitting; refine_normal: see :func:`swfg.curvature.curvature`;
-    sharp_angle_deg: threshold of the curves' ``sharp`` flag (DESIGN.md §6)."""
+    are dropped after splitting; refine_normal: see :func:`swfg.curvature.curvature`."""
 
     filter: str = "ohtake"
     T: float = 1.0
     l_ref: float = 0.05
-    kinds: tuple = ("ridge", "valley")
+    kinds: tuple[str, ...] = crest_mod.KINDS
     min_length: float = 0.01
     refine_normal: bool = True
-    sharp_angle_deg: float = 30.0
 
     def __post_init__(self):
-        if self.filter not in FILTERS:
-            raise ValueError(f"crest: filter must be one of {FILTERS}, got {self.filter!r}")
-        if not (is_number(self.T) and self.T >= 0):
-            raise ValueError(f"crest: T must be a finite number >= 0, got {self.T!r}")
-        if not (is_number(self.l_ref) and self.l_ref >= 0):
-            raise ValueError(f"crest: l_ref must be a finite number >= 0, got {self.l_ref!r}")
-        kinds = (self.kinds,) if isinstance(self.kinds, str) else tuple(self.kinds)
-        if not kinds or any(k not in crest_mod.KINDS for k in kinds):
-            raise ValueError(f"crest: kinds must be a non-empty subset of {crest_mod.KINDS}, got {self.kinds!r}")
-        self.kinds = kinds
-        if not (is_number(self.min_length) and 0 <= self.min_length < 1):
-            raise ValueError(f"crest: min_length must be in [0, 1), got {self.min_length!r}")
-        if not (is_number(self.sharp_angle_deg) and 0 < self.sharp_angle_deg < 180):
-            raise ValueError(f"crest: sharp_angle_deg must be in (0, 180), got {self.sharp_angle_deg!r}")
+        check(self.filter in FILTERS, "crest", "filter", self.filter, f"one of {FILTERS}")
+        check(is_number(self.T) and self.T >= 0, "crest", "T", self.T, "a finite number >= 0")
+        check(is_number(self.l_ref) and self.l_ref >= 0, "crest", "l_ref", self.l_ref, "a finite number >= 0")
+        self.kinds = (self.kinds,) if isinstance(self.kinds, str) else tuple(self.kinds)
+        check(bool(self.kinds) and set(self.kinds) <= set(crest_mod.KINDS), "crest", "kinds", self.kinds,
+              f"a non-empty subset of {crest_mod.KINDS}")
+        check(is_number(self.min_length) and 0 <= self.min_length < 1, "crest", "min_length",
+              self.min_length, "in [0, 1)")
 
 
 def _piece_points(line, chain):
@@ -98,7 +89,7 @@ def lines_to_curves(lines, topo, min_length=0.0) -> list:
         return []
     E = np.sort(np.concatenate(segs), axis=1)
     own = np.concatenate(owner)
-    curves = split_and_prune(E, topo, 180.0, min_length)
+    curves = wfm.split_and_prune(E, topo, 180.0, min_length)
     # first line owning each undirected edge
     key = E[:, 0] * len(topo.V) + E[:, 1]
     order = np.lexsort((own, key))
@@ -111,23 +102,21 @@ def lines_to_curves(lines, topo, min_length=0.0) -> list:
     return curves
 
 
-def extract(V, F, params=None, topo: Topology | None = None) -> wfm.Wireframe:
-    """Crest-line wireframe of a validated, normalised mesh.
+def extract(V, F, params: CrestParams, topo: Topology) -> wfm.Wireframe:
+    """Crest-line wireframe of a validated, normalised mesh (run through :func:`swfg.methods.run`).
 
     Parameters
     ----------
-    V : (n, 3) float
-    F : (m, 3) int
-    params : dict of :class:`CrestParams` fields (or an instance, or None)
-    topo : optional prebuilt Topology of (V, F)
+    V : (n, 3) float, F : (m, 3) int
+    params : CrestParams
+    topo : Topology of (V, F)
 
     Returns
     -------
-    Wireframe with method "crest"; ``stats`` adds the traced/kept line counts and β.
+    Wireframe; ``stats`` has the traced/kept line counts and β.
     """
     t0 = time.perf_counter()
-    p = parse_params(params, CrestParams)
-    topo = Topology(V, F) if topo is None else topo
+    p = params
     curv = curvature(topo, refine_normal=p.refine_normal)
     t1 = time.perf_counter()
     lines = crest_mod.crest_lines(topo, curv, kinds=p.kinds)
@@ -140,13 +129,6 @@ def extract(V, F, params=None, topo: Topology | None = None) -> wfm.Wireframe:
     else:
         kept = lines
     curves = lines_to_curves(kept, topo, p.min_length)
-    wfm.classify_sharp(curves, topo, p.sharp_angle_deg)
-    t3 = time.perf_counter()
-    params_out = asdict(p)
-    params_out["kinds"] = list(p.kinds)
-    wf = wfm.Wireframe(curves=curves, method="crest", params=params_out, mesh=wfm.mesh_info(topo.V, topo.F))
-    wf.stats.update({"n_lines_traced": len(lines), "n_lines_kept": len(kept), "beta": b})
-    wfm.compute_stats(wf, topo.V)
-    wf.timing = {"total_s": time.perf_counter() - t0,
-                 "stages": {"curvature_s": t1 - t0, "crest_s": t2 - t1, "filter_chain_s": t3 - t2}}
-    return wf
+    stages = {"curvature_s": t1 - t0, "crest_s": t2 - t1, "filter_chain_s": time.perf_counter() - t2}
+    return wfm.Wireframe(curves=curves, stats={"n_lines_traced": len(lines), "n_lines_kept": len(kept), "beta": b},
+                         timing={"stages": stages})

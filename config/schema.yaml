@@ -31,8 +31,9 @@ properties:
     minProperties: 1
     description: >
       extractors to compare. Each is an importable "module:function" with the signature
-      extract(V, F, params=None, topo=None) -> Wireframe (or a tuple (Wireframe, labels,
-      partition) when `patches: true`), plus its parameters.
+      extract(V, F, params, topo) -> Wireframe or swfg.methods.Extraction whose `params` is
+      annotated with its parameter dataclass; `params` are checked against that dataclass when
+      the Snakefile is parsed (unknown keys fail with the list of valid ones).
     additionalProperties:
       type: object
       required: [entry]
@@ -57,20 +58,20 @@ properties:
     type: object
     default: {}
     properties:
-      method: {type: string, enum: [auto, cycles, smooth], default: auto}
-      sharp_ratio_threshold: {type: number, minimum: 0, maximum: 1, default: 0.3}
+      method: {type: string, enum: [auto, cycles, smooth]}
+      sharp_ratio_threshold: {type: number, minimum: 0, maximum: 1}
+      sharp_angle_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
     additionalProperties: false
   metrics:
     type: object
     default: {}
     properties:
-      samples_per_face: {type: integer, minimum: 1, default: 10}
-      gt_spacing: {type: number, exclusiveMinimum: 0, default: 0.005}
+      samples_per_face: {type: integer, minimum: 1}
+      gt_spacing: {type: number, exclusiveMinimum: 0}
       gt_taus:
         type: array
         items: {type: number, exclusiveMinimum: 0}
         minItems: 1
-        default: [0.01, 0.02]
     additionalProperties: false
   seed:
     type: integer

@@ -1,41 +1,257 @@
-"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg datasets``."""
+"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg datasets``.
+
+``extract`` and ``evaluate`` do their work in a child process (:mod:`swfg.process`), so that
+Ctrl-C or SIGTERM stops them within a fraction of a second even inside compiled code, with a
+one-line message, exit status 130 and no partial output.
+"""
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
+import time
+from pathlib import Path
+
+WORKER = "SWFG_CLI_WORKER"  # set in the child that does the work
+DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 
 
-def main(argv=None) -> int:
+def _say_to_stderr(prefix: str, quiet: bool):
+    def say(msg):
+        if not quiet:
+            print(f"[{prefix}] {msg}", file=sys.stderr, flush=True)
+    return say
+
+
+def parse_params(items) -> dict:
+    """``["k=v", ...]`` → dict; each value is parsed as JSON when it is JSON, else kept as text
+    (dotted keys address a step of SWFG's parameters, e.g. ``search.tol=0.05``)."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ValueError(f"--param expects K=V, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            out[k.strip()] = json.loads(v)
+        except json.JSONDecodeError:
+            out[k.strip()] = v
+    return out
+
+
+def _registry(config_path) -> dict:
+    """The methods of the config (``{name: entry config}``); empty when there is no config."""
+    import yaml
+
+    path = Path(config_path)
+    if not path.is_file():
+        return {}
+    return (yaml.safe_load(path.read_text()) or {}).get("methods") or {}
+
+
+def _check_outputs(paths) -> None:
+    """Refuse output names that cannot be written, before any work is done."""
+    for p in paths:
+        p = Path(p)
+        if p.is_dir():
+            raise ValueError(f"{p}: is a directory; give a file name, e.g. {p / 'part.wire.json'}")
+        if len(p.name.encode()) > 255:
+            raise ValueError(f"{p.name[:40]}...: file name longer than 255 bytes")
+
+
+# --------------------------------------------------------------------------------------------
+# swfg extract
+
+
+def add_extract_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    parser.add_argument("mesh", help="mesh (OBJ/PLY/STL/OFF) or CAD file (STEP/BREP/IGES)")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT.wire.json", help="wireframe JSON")
+    parser.add_argument("--method", default="swfg",
+                        help="a method of the config's registry (swfg, dihedral, crest, ...) or "
+                             "'module:function' (default: swfg)")
+    parser.add_argument("--patches", type=int, default=None, metavar="N",
+                        help="SWFG: fixed number of VSA proxies (default: the patch-count search)")
+    parser.add_argument("--param", action="append", default=[], metavar="K=V",
+                        help="a parameter of the method, e.g. --param extension.lam=0.7 "
+                             "(repeatable; V is JSON or text)")
+    parser.add_argument("--config", default=str(DEFAULT_CONFIG),
+                        help="config whose methods: section is the registry (default: the project's)")
+    parser.add_argument("--png", default=None, help="picture path (default: OUT with .png)")
+    parser.add_argument("--obj", default=None, help="OBJ path (default: OUT with .wire.obj)")
+    parser.add_argument("--labels", default=None, metavar="OUT.patches.npz", help="also write the patch labels")
+    parser.add_argument("--mesh-out", default=None, metavar="OUT.mesh.ply",
+                        help="the validated, normalised mesh the wireframe indexes (default: OUT with "
+                             ".mesh.ply); `swfg evaluate` takes it")
+    parser.add_argument("--triangles", type=int, default=50_000, help="target triangle count for CAD input")
+    parser.add_argument("--quiet", action="store_true", help="no progress messages")
+    return parser
+
+
+def cli_extract(args) -> int:
+    """Load, validate, normalise, run the method; write JSON, OBJ, PNG, mesh (and labels)."""
+    from . import methods
+    from .harness.config import method_params
+    from .io import write_mesh
+    from .mesh import load_mesh, normalize
+    from .render import mesh_png, patch_colors, wireframe_curves
+
+    say = _say_to_stderr(f"swfg extract {args.method}", args.quiet)
+    out = Path(args.output)
+    obj = Path(args.obj) if args.obj else methods.sibling(out, ".wire.obj")
+    png = Path(args.png) if args.png else methods.sibling(out, ".png")
+    mesh_out = Path(args.mesh_out) if args.mesh_out else methods.sibling(out, ".mesh.ply")
+    _check_outputs([out, obj, png, mesh_out] + ([args.labels] if args.labels else []))
+
+    registry = _registry(args.config)
+    params = parse_params(args.param)
+    if args.method in registry:
+        config = {"methods": registry, "seed": 0}
+        entry = registry[args.method]["entry"]
+        base = method_params(config, args.method)
+        params = {**base, **params}
+        patch_param = registry[args.method].get("patch_count_param", "n_patches")
+    elif ":" in args.method:
+        entry, patch_param = args.method, "n_patches"
+    else:
+        raise ValueError(f"unknown method {args.method!r}; the registry in {args.config} has "
+                         f"{sorted(registry)} (or give 'module:function')")
+    if args.patches is not None:
+        params[patch_param] = args.patches
+    p = methods.parse(entry, params, owner=f"method {args.method!r}")  # fail before loading
+
+    t0 = time.perf_counter()
+    V, F, report = load_mesh(args.mesh, n_triangles=args.triangles)
+    V, _ = normalize(V)
+    say(f"loaded {args.mesh}: {len(V)} vertices, {len(F)} triangles "
+        f"({'watertight' if report.get('watertight') else 'open'}), {time.perf_counter() - t0:.2f} s")
+    sharp = getattr(p, "sharp_angle_deg", None)
+    ext = methods.run(entry, V, F, p, method=args.method.partition(":")[2] or args.method, say=say,
+                      **({"sharp_angle_deg": sharp} if sharp is not None else {}))
+    wf = ext.wireframe
+    written = methods.write_outputs(ext, V, out, obj, args.labels)
+    title = f"{Path(args.mesh).stem} ({args.method}): " + (
+        f"{ext.n_patches} patches, " if ext.labels is not None else "") + \
+        f"{wf.stats['n_curves']} curves, {wf.stats['n_sharp']} sharp (red)"
+    colors = patch_colors(ext.labels) if ext.labels is not None else None
+    written += [mesh_png(png, V, F, face_colors=colors, curves=wireframe_curves(wf, V), title=title),
+                write_mesh(mesh_out, V, F)]
+    say(f"{wf.stats['n_curves']} curves ({wf.stats['n_sharp']} sharp), "
+        f"{wf.timing['total_s']:.2f} s; wrote " + ", ".join(str(w) for w in written))
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+# swfg evaluate
+
+
+def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    from .reconstruct import METHODS, SHARP_RATIO_THRESHOLD
+
+    parser.add_argument("mesh", help="the mesh the wireframe was extracted from (PLY/OBJ/STL/OFF)")
+    parser.add_argument("wire", help="the wireframe (*.wire.json)")
+    parser.add_argument("-o", "--output", required=True, help="metrics JSON to write")
+    parser.add_argument("--recon", help="write the reconstructed surface here (PLY)")
+    parser.add_argument("--gt", help="ground-truth curves (*.gt.json) for precision/recall/Chamfer")
+    parser.add_argument("--method", choices=METHODS, default="auto",
+                        help="reconstruction: auto picks by the sharp ratio (default: auto)")
+    parser.add_argument("--sharp-ratio-threshold", type=float, default=SHARP_RATIO_THRESHOLD,
+                        help=f"auto: sharp ratio below this → smooth, else cycles (default: {SHARP_RATIO_THRESHOLD})")
+    parser.add_argument("--samples-per-face", type=float, default=10,
+                        help="surface samples per direction per face of the larger mesh (default: 10)")
+    parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
+    parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
+                        help="processes for the two distance directions (default: 2)")
+    return parser
+
+
+def cli_evaluate(args) -> int:
+    """Read, check (same mesh; OBJ and patch files of the same extraction), reconstruct,
+    measure, write (both files atomically)."""
+    from . import groundtruth, methods
+    from . import wireframe as wfm
+    from .evaluate import FORMAT, check_same_mesh, evaluate
+    from .io import write_json, write_mesh
+    from .mesh import load_mesh
+
+    _check_outputs([args.output] + ([args.recon] if args.recon else []))
+    methods.check_outputs(args.wire, methods.sibling(args.wire, ".wire.obj"),
+                          methods.sibling(args.wire, ".patches.npz"))
+    V, F, _ = load_mesh(args.mesh, repair=False)  # exactly the mesh the wireframe indexes
+    wf = wfm.read(args.wire)
+    try:
+        check_same_mesh(V, F, wf.mesh, f"{args.wire}: wireframe")
+    except ValueError as exc:
+        raise ValueError(f"{exc} ({args.mesh})") from None
+    gt = groundtruth.read(args.gt) if args.gt else None
+    res = evaluate(V, F, wf, gt=gt, reconstruction=args.method,
+                   sharp_ratio_threshold=args.sharp_ratio_threshold,
+                   samples_per_face=args.samples_per_face, seed=args.seed, workers=args.workers)
+    rec = res.pop("reconstruction")
+    record = {"format": FORMAT, "mesh": wfm.mesh_info(V, F), "mesh_path": str(args.mesh),
+              "wire_path": str(args.wire), "extractor": wf.method, **res,
+              "wireframe": {k: v for k, v in (wf.stats or wfm.compute_stats(wf, V)).items()
+                            if k != "open_endpoints"},
+              "extraction": wf.timing}
+    if args.recon:
+        if rec.status == "ok":
+            write_mesh(args.recon, rec.V, rec.F)
+        else:
+            Path(args.recon).unlink(missing_ok=True)  # N.A.: no surface; never leave a stale one
+    write_json(args.output, record)
+    status = res["status"]
+    msg = (f"H={res['hausdorff']:.6g} RMS={res['rms']:.6g}" if status == "ok" else f"N.A.: {res['reason']}")
+    print(f"{args.wire}: {res['recon_method']}, {res['n_regions']} regions, {msg}")
+    return 0
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="swfg", description="Shape Aware Wireframe Generation for Meshes")
     sub = parser.add_subparsers(dest="command", required=True)
-
-    from . import evaluate, pipeline
-
     p = sub.add_parser("extract", help="extract a wireframe from a mesh or CAD file")
-    pipeline.add_extract_args(p)
-    p.set_defaults(func=pipeline.cli_extract)
-
+    add_extract_args(p).set_defaults(func=cli_extract)
     p = sub.add_parser("evaluate", help="reconstruct a surface from a wireframe and measure it")
-    evaluate.add_evaluate_args(p)
-    p.set_defaults(func=evaluate.cli_evaluate)
-
+    add_evaluate_args(p).set_defaults(func=cli_evaluate)
     p = sub.add_parser("datasets", help="list or build mesh sets (same as python -m swfg.datasets)",
                        add_help=False)
     p.add_argument("rest", nargs=argparse.REMAINDER)
     p.set_defaults(func=None)
+    return parser
 
-    args = parser.parse_args(argv)
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
     if args.command == "datasets":
         from .datasets.__main__ import main as datasets_main
 
         return datasets_main(args.rest)
+    if not os.environ.get(WORKER):
+        return _in_child(args, argv)
     from .mesh import MeshError
 
     try:
         return int(args.func(args) or 0)
-    except (MeshError, ValueError, FileNotFoundError) as exc:
+    except (MeshError, ValueError, OSError) as exc:
         print(f"swfg {args.command}: error: {exc}", file=sys.stderr)
         return 2
+
+
+def _in_child(args, argv) -> int:
+    """Run this command in a child (see module doc); on a signal, kill it and clean up."""
+    from . import process
+
+    folders = {Path(p).parent for p in (getattr(args, "output", None), getattr(args, "recon", None)) if p}
+    before = {t for d in folders for t in d.glob(".*.tmp")}
+    try:
+        return process.run([sys.executable, "-m", "swfg.cli", *argv], env=dict(os.environ, **{WORKER: "1"}))
+    except process.Interrupted:
+        for tmp in {t for d in folders for t in d.glob(".*.tmp")} - before:  # the child's, half-written
+            tmp.unlink(missing_ok=True)
+        print(f"swfg {args.command}: interrupted", file=sys.stderr)
+        return process.INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -22,8 +22,29 @@ import numpy as np
 
 from . import graph
 from .curvature import rms_curvature
+from .params import check, is_number
 
 KINDS = ("ridge", "valley")
+
+
+@dataclass
+class FeatureParams:
+    """SWFG's crest lines inside each patch and their β filter (§3.3.2-3.3.3).
+
+    kinds : crest-line kinds traced, "ridge" and/or "valley"
+    beta_l_ref : reading of the β filter (DESIGN.md §5.7; the value is ours): keep a line iff
+        ∫C_r ds ≥ β_patch · beta_l_ref (a fraction of the diagonal)
+    """
+
+    kinds: tuple[str, ...] = KINDS
+    beta_l_ref: float = 0.05
+
+    def __post_init__(self):
+        self.kinds = (self.kinds,) if isinstance(self.kinds, str) else tuple(self.kinds)
+        check(bool(self.kinds) and set(self.kinds) <= set(KINDS), "features", "kinds", self.kinds,
+              f"a non-empty subset of {KINDS}")
+        check(is_number(self.beta_l_ref) and self.beta_l_ref >= 0, "features", "beta_l_ref",
+              self.beta_l_ref, "a number >= 0")
 _GENERIC = np.array([0.5122, 0.6931, 0.5071])  # any direction unlikely to be ⟂ to a crest's t
 
 
@@ -249,3 +270,41 @@ def filter_beta(lines, beta: float, l_ref: float = 0.05, diagonal: float = 1.0) 
         raise ValueError(f"l_ref must be a finite number >= 0, got {l_ref!r}")
     bar = beta * l_ref * diagonal
     return [c for c in lines if c.rms_integral >= bar]
+
+
+def line_patches(topo, labels, lines) -> np.ndarray:
+    """(len(lines),) the patch holding most of each line's vertices (a vertex counts for the
+    label of one of its faces)."""
+    vf = topo.vertex_faces
+    vlab = labels[vf.indices[vf.indptr[:-1]]]
+    ids = np.repeat(np.arange(len(lines)), [len(c.vertices) for c in lines])
+    lab = vlab[np.concatenate([c.vertices for c in lines])]
+    k = int(labels.max()) + 1
+    keys, counts = np.unique(ids * k + lab, return_counts=True)
+    order = np.lexsort((-counts, keys // k))
+    first = np.unique(keys[order] // k, return_index=True)[1]
+    return (keys[order][first] % k).astype(np.int64)
+
+
+def patch_betas(topo, curv, labels) -> np.ndarray:
+    """(k,) β of Eq. 10 per patch: :func:`beta` over the vertices of each patch's faces, for all
+    patches in one pass. The paper uses one β per model (0.004 for the tap, Fig. 8); a patch's own
+    β keeps a weak line on a flat part from being judged against the curvature of a fillet."""
+    n, k = len(topo.V), int(labels.max()) + 1
+    keys = np.unique(np.repeat(labels, 3) * n + topo.F.ravel())  # (patch, vertex) pairs
+    lab, verts = keys // n, keys % n
+    cr = rms_curvature(curv)
+    return np.bincount(lab, weights=cr[verts], minlength=k) / np.maximum(np.bincount(lab, minlength=k), 1)
+
+
+def filter_beta_per_patch(topo, curv, labels, lines, l_ref: float) -> list[CrestLine]:
+    """:func:`filter_beta` with each line judged against the β of the patch holding it."""
+    if not lines:
+        return []
+    patch = line_patches(topo, labels, lines)
+    betas = patch_betas(topo, curv, labels)
+    kept = []
+    for q in np.unique(patch):
+        kept += filter_beta([lines[i] for i in np.flatnonzero(patch == q)], betas[q], l_ref,
+                            diagonal=topo.diagonal)
+    return kept

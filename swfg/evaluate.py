@@ -1,18 +1,11 @@
-"""``swfg evaluate MESH WIRE.json -o METRICS.json``: reconstruct a surface from a wireframe and
-measure it against the mesh (paper §4.2; DESIGN.md §6–7).
-
-:func:`evaluate` is the array-level entry point the workflow uses; :func:`cli_evaluate` reads the
-files, checks that the wireframe (and ground truth) index this very mesh, and writes the metrics
-JSON and the reconstruction PLY atomically.
-"""
+"""Reconstruct a surface from a wireframe and measure it against the mesh (paper §4.2;
+DESIGN.md §6–7): :func:`evaluate`, used by the workflow and by ``swfg evaluate``
+(:mod:`swfg.cli`)."""
 from __future__ import annotations
-
-import argparse
-from pathlib import Path
 
 from .mesh import Topology
 from .metrics import curve_metrics, measure, surface_distance
-from .reconstruct import METHODS, reconstruct
+from .reconstruct import SHARP_RATIO_THRESHOLD, reconstruct
 from .wireframe import mesh_info
 
 FORMAT = "swfg-metrics/1"
@@ -34,7 +27,7 @@ def check_same_mesh(V, F, info: dict, what: str) -> None:
 
 
 def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
-             sharp_ratio_threshold: float = 0.3, samples_per_face: float = 10, seed: int = 0,
+             sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD, samples_per_face: float = 10, seed: int = 0,
              gt_spacing: float = 0.005, taus=(0.01, 0.02), topo: Topology | None = None,
              workers: int = 1) -> dict:
     """Reconstruct ``wf`` on ``(V, F)`` and measure the result.
@@ -87,57 +80,3 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     out["evaluation_timing"] = timing
     out["reconstruction"] = rec
     return out
-
-
-def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    """Arguments of ``swfg evaluate`` (swfg/cli.py calls this)."""
-    parser.add_argument("mesh", help="the mesh the wireframe was extracted from (PLY/OBJ/STL/OFF)")
-    parser.add_argument("wire", help="the wireframe (*.wire.json)")
-    parser.add_argument("-o", "--output", required=True, help="metrics JSON to write")
-    parser.add_argument("--recon", help="write the reconstructed surface here (PLY)")
-    parser.add_argument("--gt", help="ground-truth curves (*.gt.json) for precision/recall/Chamfer")
-    parser.add_argument("--method", choices=METHODS, default="auto",
-                        help="reconstruction: auto picks by the sharp ratio (default: auto)")
-    parser.add_argument("--sharp-ratio-threshold", type=float, default=0.3,
-                        help="auto: sharp ratio below this → smooth, else cycles (default: 0.3)")
-    parser.add_argument("--samples-per-face", type=float, default=10,
-                        help="surface samples per direction per face of the larger mesh (default: 10)")
-    parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
-    parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
-                        help="processes for the two distance directions (default: 2)")
-    return parser
-
-
-def cli_evaluate(args) -> int:
-    """``swfg evaluate``: read, check, reconstruct, measure, write (both files atomically)."""
-    from . import groundtruth
-    from . import wireframe as wfm
-    from .io import write_json, write_mesh
-    from .mesh import load_mesh
-
-    V, F, _ = load_mesh(args.mesh, repair=False)  # exactly the mesh the wireframe indexes
-    wf = wfm.read(args.wire)
-    try:
-        check_same_mesh(V, F, wf.mesh, f"{args.wire}: wireframe")
-    except ValueError as exc:
-        raise ValueError(f"{exc} ({args.mesh})") from None
-    gt = groundtruth.read(args.gt) if args.gt else None
-    res = evaluate(V, F, wf, gt=gt, reconstruction=args.method,
-                   sharp_ratio_threshold=args.sharp_ratio_threshold,
-                   samples_per_face=args.samples_per_face, seed=args.seed, workers=args.workers)
-    rec = res.pop("reconstruction")
-    record = {"format": FORMAT, "mesh": mesh_info(V, F), "mesh_path": str(args.mesh),
-              "wire_path": str(args.wire), "extractor": wf.method, **res,
-              "wireframe": {k: v for k, v in (wf.stats or wfm.compute_stats(wf, V)).items()
-                            if k != "open_endpoints"},
-              "extraction": wf.timing}
-    if args.recon:
-        if rec.status == "ok":
-            write_mesh(args.recon, rec.V, rec.F)
-        else:
-            Path(args.recon).unlink(missing_ok=True)  # N.A.: no surface; never leave a stale one
-    write_json(args.output, record)
-    status = res["status"]
-    msg = (f"H={res['hausdorff']:.6g} RMS={res['rms']:.6g}" if status == "ok" else f"N.A.: {res['reason']}")
-    print(f"{args.wire}: {res['recon_method']}, {res['n_regions']} regions, {msg}")
-    return 0

@@ -33,9 +33,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .params import check, is_number
+
 #: how many of the walker's last path vertices are excluded as candidates (short loops);
 #: longer loops are caught when the paths are resolved.
 _RECENT = 8
+
+
+@dataclass
+class ExtensionParams:
+    """Endpoint extension (Eq. 12-14); lengths are fractions of the diagonal.
+
+    lam : λ of Eq. 12, weight of the curvature term against the direction term. The paper gives
+        no value ("used to control the weight of the two terms for different meshes"); 0.5 (ours)
+        weighs them equally: on a weak feature the curvature term steers, elsewhere the curve's
+        own direction does, as §3.3.3 describes.
+    max_length : length cap of one extension (ours); an extension that has not joined another
+        curve or a patch boundary by then is dropped
+    tangent_length : length over which the curve's end tangent t_avg is averaged (ours)
+    """
+
+    lam: float = 0.5
+    max_length: float = 0.1
+    tangent_length: float = 0.02
+
+    def __post_init__(self):
+        check(is_number(self.lam) and 0 <= self.lam <= 1, "extension", "lam", self.lam, "in [0, 1]")
+        for name in ("max_length", "tangent_length"):
+            v = getattr(self, name)
+            check(is_number(v) and v >= 0, "extension", name, v, "a number >= 0")
 
 
 @dataclass

@@ -39,12 +39,9 @@ def _load(path):
 
 
 def _record(path) -> dict:
-    from .io import read_json
+    from .harness.records import read
 
-    try:
-        return read_json(path)
-    except (OSError, ValueError) as exc:
-        return {"status": "failed", "reason": f"unreadable {path}: {exc}"}
+    return read(path)
 
 
 def search_curve_figure(record_path, out, model: str, paper_n=None):
@@ -88,16 +85,19 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue) and
     the reconstruction, side by side."""
     from . import wireframe as wfm
+    from .io import read_patches
+    from .methods import check_outputs
 
     label = label or method
     V, F = _load(mesh_path)
-    labels = np.load(patches_path)["labels"]
+    patches = read_patches(patches_path, wire_sha256=check_outputs(wire_path))
+    labels = patches["labels"]
     wf = wfm.read(wire_path)
     rec = _record(metrics_path)
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.8))
     render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)")
     render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
-                title=f"{label} patches (n = {int(labels.max()) + 1 if len(labels) else 0})")
+                title=f"{label} patches ({patches['n_patches']})")
     render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
                 title=f"wireframe ({len(wf.curves)} curves, {sum(c.sharp for c in wf.curves)} sharp)")
     if rec.get("status") == "ok":

@@ -1,10 +1,15 @@
-"""Atomic file writes: a temp file in the target's folder, then ``os.replace``.
+"""Atomic file writes (a temp file in the target's folder, then ``os.replace``), sets of files
+written together, JSON, PLY and the ``*.patches.npz`` format.
 
 An interrupted run therefore never leaves a half-written result that a rerun (or Snakemake)
 mistakes for a finished one.
 """
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import hashlib
+import io
 import json
 import os
 import tempfile
@@ -17,23 +22,74 @@ _UMASK = os.umask(0)
 os.umask(_UMASK)
 
 
-def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
-    """Write ``data`` to ``path`` atomically and return the path."""
-    path = Path(path)
+def temp_prefix(path: str | os.PathLike) -> str:
+    """Prefix of the temp files written for ``path`` (the name is cut so that prefix + random part
+    stays within the 255-byte file-name limit even for a legal 255-byte name)."""
+    name = Path(path).name.encode()[:200].decode(errors="ignore")
+    return f".{name}."
+
+
+def _write_temp(path: Path, data: bytes | str) -> str:
+    """``data`` in a synced temp file beside ``path``; returns the temp path."""
+    if path.is_dir():
+        raise IsADirectoryError(f"{path}: is a directory, not a file name")
     path.parent.mkdir(parents=True, exist_ok=True)
     raw = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=temp_prefix(path), suffix=".tmp")
     try:
         os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; results should read like any file
         with os.fdopen(fd, "wb") as fh:
             fh.write(raw)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-    return path
+    return tmp
+
+
+def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
+    """Write ``data`` to ``path`` atomically and return the path."""
+    return write_together({path: data})[0]
+
+
+def write_together(files: dict) -> list[Path]:
+    """Write ``{path: bytes or str}`` as one set: every file to a temp file first, then all renamed
+    under an exclusive lock on the first path's lock file, so that two writers of the same set
+    never leave files of one beside files of the other (each rename is atomic; the lock makes the
+    set atomic for writers that use this function).
+
+    Returns
+    -------
+    the paths, in order
+    """
+    paths = [Path(p) for p in files]
+    temps = []
+    try:
+        for p, data in zip(paths, files.values()):
+            temps.append(_write_temp(p, data))
+        with _lock(paths[0]):
+            for tmp, p in zip(temps, paths):
+                os.replace(tmp, p)
+        temps = []
+    finally:
+        for tmp in temps:
+            Path(tmp).unlink(missing_ok=True)
+    return paths
+
+
+@contextlib.contextmanager
+def _lock(path: Path):
+    with open(path.parent / f"{temp_prefix(path)}lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def sha256(data: bytes | str) -> str:
+    return hashlib.sha256(data.encode() if isinstance(data, str) else data).hexdigest()
 
 
 def _to_builtin(obj):
@@ -94,3 +150,42 @@ def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> Path:
 
     tm = trimesh.Trimesh(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64), process=False)
     return atomic_write(path, tm.export(file_type=path.suffix.lstrip(".").lower()))
+
+
+# --------------------------------------------------------------------------------------------
+# *.patches.npz: per-face patch labels of one extraction
+
+
+def patches_bytes(labels, search_curve=(), wire_sha256: str = "") -> bytes:
+    """``*.patches.npz``: ``labels`` (m,) int64, ``n_patches`` (the number of distinct labels:
+    what is saved and drawn), ``search_curve`` rows (n, objective or NaN) and ``wire_sha256``,
+    the hash of the ``*.wire.json`` written with it."""
+    labels = np.asarray(labels, dtype=np.int64)
+    curve = np.array([[n, np.nan if h is None else h] for n, h in (search_curve or ())],
+                     dtype=np.float64).reshape(-1, 2)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, labels=labels, n_patches=np.int64(len(np.unique(labels))),
+                        search_curve=curve, wire_sha256=np.str_(wire_sha256))
+    return buf.getvalue()
+
+
+def read_patches(path: str | os.PathLike, wire_sha256: str | None = None) -> dict:
+    """Read ``*.patches.npz`` → ``{"labels", "n_patches", "search_curve", "wire_sha256"}``.
+
+    Raises
+    ------
+    ValueError
+        unreadable, or written with another wireframe than the one whose hash is given.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            out = {"labels": z["labels"].astype(np.int64), "n_patches": int(z["n_patches"]),
+                   "search_curve": z["search_curve"],
+                   "wire_sha256": str(z["wire_sha256"]) if "wire_sha256" in z else ""}
+    except (OSError, ValueError, KeyError) as exc:
+        raise ValueError(f"{path}: unreadable patch file ({exc})") from None
+    if wire_sha256 is not None and out["wire_sha256"] != wire_sha256:
+        raise ValueError(f"{path}: written with another wireframe than the one read beside it "
+                         f"(hash {out['wire_sha256'][:12] or 'none'} vs {wire_sha256[:12]}); "
+                         f"rerun the extraction")
+    return out

@@ -26,10 +26,44 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from . import graph
+from .params import check, is_number
 from .wireframe import KINDS, Curve
 
 #: kind codes, in order of precedence when one mesh edge is claimed by several chains
 BOUNDARY, FEATURE, EXTENSION = 0, 1, 2
+
+
+@dataclass
+class MergeParams:
+    """Merging boundaries and feature curves into one wireframe (§3.3.4; all values ours, the paper
+    gives none). Lengths are fractions of the diagonal.
+
+    dup_tol : two curves closer than this are the same curve (a crest line along a fillet
+        doubling the patch boundary through it) ...
+    dup_tol_edges : ... raised to this many mean edge lengths on coarse meshes, where the 2-ring
+        curvature stencil makes crest lines appear a couple of edges off a sharp boundary
+    dup_min_run : a near stretch counts as doubling when at least ``dup_min_run · tol`` long
+        (shorter ones are curves meeting)
+    corner_angle_deg, corner_window : a curve is split where it turns by at least this angle over
+        this length on either side
+    """
+
+    dup_tol: float = 0.01
+    dup_tol_edges: float = 2.5
+    dup_min_run: float = 3.0
+    corner_angle_deg: float = 60.0
+    corner_window: float = 0.02
+
+    def __post_init__(self):
+        for name in ("dup_tol", "dup_tol_edges", "dup_min_run", "corner_window"):
+            v = getattr(self, name)
+            check(is_number(v) and v >= 0, "merge", name, v, "a number >= 0")
+        c = self.corner_angle_deg
+        check(is_number(c) and 0 < c <= 180, "merge", "corner_angle_deg", c, "in (0, 180]")
+
+    def tolerance(self, topo) -> float:
+        """The near-duplicate tolerance used on ``topo`` (mesh units)."""
+        return max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
 
 
 @dataclass

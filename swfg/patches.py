@@ -14,12 +14,41 @@ vertex, so each round's moves are independent of each other.
 from __future__ import annotations
 
 import heapq
+from dataclasses import dataclass
 
 import numpy as np
 
 from .mesh import Topology
-from .vsa import (VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency,
-                  split_labels)
+from .params import check, is_number
+from .vsa import VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency, split_labels, vsa
+
+
+@dataclass
+class PatchParams:
+    """SWFG's post-processing of a VSA partition (§3.3.1 a-c).
+
+    merge_angle_deg : (a) merge adjacent patches whose proxies differ by less (the paper says
+        "merge" and gives no angle; 10° is ours); None disables.
+    alpha : (b, Eq. 1-2) split patches whose normal variance exceeds it (paper: 0.03, its range
+        0.01-0.05); None disables.
+    separation_factor : cap the separation at this many times the patch count after the merge,
+        worst patches first (ours; None splits until every patch is below alpha, the paper's
+        literal rule). The unbounded rule turns the tap's 22 proxies into 528 patches and the
+        vase's 35 into 291, which the paper's Table 1 (22, 35) and Fig. 5 (32 segments on the
+        tap) rule out.
+    relabel : (c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
+    """
+
+    merge_angle_deg: float | None = 10.0
+    alpha: float | None = 0.03
+    separation_factor: float | None = 2.0
+    relabel: bool = True
+
+    def __post_init__(self):
+        a, f, m = self.alpha, self.separation_factor, self.merge_angle_deg
+        check(a is None or (is_number(a) and a > 0), "patches", "alpha", a, "> 0 or null")
+        check(f is None or (is_number(f) and f >= 1), "patches", "separation_factor", f, ">= 1 or null")
+        check(m is None or (is_number(m) and 0 <= m < 90), "patches", "merge_angle_deg", m, "in [0, 90) or null")
 
 
 def merge_coplanar(topo: Topology, labels, angle_deg: float = 10.0) -> np.ndarray:
@@ -259,7 +288,7 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000) -> np.nd
     return compact(labels)
 
 
-def postprocess(topo: Topology, labels, params: VSAParams | None = None) -> np.ndarray:
+def postprocess(topo: Topology, labels, params: PatchParams | None = None) -> np.ndarray:
     """SWFG's additions to a VSA partition, in the paper's order: coplanar merge (a), alpha
     separation (b), boundary relabelling (c); connectivity checked at the end (a no-op unless a
     step misbehaved).
@@ -268,7 +297,7 @@ def postprocess(topo: Topology, labels, params: VSAParams | None = None) -> np.n
     -------
     (m,) int64 compact labels
     """
-    params = params or VSAParams()
+    params = params or PatchParams()
     labels = compact(labels)
     if params.merge_angle_deg:
         labels = merge_coplanar(topo, labels, params.merge_angle_deg)
@@ -279,4 +308,17 @@ def postprocess(topo: Topology, labels, params: VSAParams | None = None) -> np.n
         labels = separate(topo, labels, params.alpha, max_patches=cap)
     if params.relabel:
         labels = relabel_boundaries(topo, labels)
-    return enforce_connectivity(topo, labels, params.fragment_frac)
+    return enforce_connectivity(topo, labels)
+
+
+def patches(topo: Topology, n: int, vsa_params: VSAParams | None = None,
+            params: PatchParams | None = None, init_labels=None, seed: int = 0):
+    """SWFG's patches for ``n`` VSA proxies (§3.3.1): :func:`swfg.vsa.vsa`, then :func:`postprocess`.
+
+    Returns
+    -------
+    raw : (m,) int64 the VSA partition (the warm start of the next n in the search)
+    labels : (m,) int64 compact post-processed labels (before Alg. 1)
+    """
+    raw, _, _ = vsa(topo, n, vsa_params, init_labels, seed)
+    return raw, postprocess(topo, raw, params)

@@ -36,6 +36,8 @@ from scipy.sparse.linalg import splu
 from .mesh import Topology
 
 METHODS = ("auto", "cycles", "smooth")
+#: auto: a sharp-segment ratio below this → smooth, else cycles (paper §3.3.1).
+SHARP_RATIO_THRESHOLD = 0.3
 
 
 @dataclass
@@ -72,7 +74,7 @@ def sharp_ratio(wf) -> float:
     return sum(bool(c.sharp) for c in wf.curves) / n if n else 0.0
 
 
-def choose_method(wf, threshold: float = 0.3) -> str:
+def choose_method(wf, threshold: float = SHARP_RATIO_THRESHOLD) -> str:
     """The paper's rule (§3.3.1): sharp ratio < ``threshold`` → smooth, else cycles."""
     return "smooth" if sharp_ratio(wf) < threshold else "cycles"
 
@@ -190,7 +192,7 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
     return X
 
 
-def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0.3,
+def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD,
                 topo: Topology | None = None) -> Reconstruction:
     """Surface a wireframe on the connectivity of ``(V, F)`` (module docstring).
 

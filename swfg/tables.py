@@ -25,7 +25,8 @@ from pathlib import Path
 import pandas as pd
 
 from . import paper
-from .io import atomic_write, read_json
+from .harness import records
+from .io import atomic_write
 
 TABLES = ("table1_patches", "table2_distance", "table3_time", "sharp_ratio", "groundtruth",
           "status", "paper_table1", "paper_table2", "paper_table3")
@@ -40,14 +41,6 @@ NA_NOTE = ("N.A.: no number — the job failed (reason in the status table) or, 
 # collection
 
 
-def _read_record(path, method, model) -> dict:
-    try:
-        return read_json(path)
-    except (OSError, ValueError) as exc:
-        return {"status": "failed", "stage": "collect", "reason": f"unreadable {path}: {exc}",
-                "method": method, "model": model}
-
-
 def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
     """One row per metrics record, nested dicts flattened to ``a.b`` columns (lists dropped).
 
@@ -58,11 +51,11 @@ def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
     rows = []
     for i, p in enumerate(paths):
         method, model = Path(p).parent.name, Path(p).stem
-        row = _flatten(_read_record(p, method, model))
+        row = _flatten(records.read(p))
         row.setdefault("method", method)
         row.setdefault("model", model)
         if extract_paths is not None:
-            ext = _read_record(extract_paths[i], method, model)
+            ext = records.read(extract_paths[i])
             row.update(_flatten({k: ext.get(k) for k in ("status", "timing", "stages", "n_patches",
                                                          "n_proxies", "n_faces")}, "extract."))
         rows.append(row)
@@ -108,32 +101,29 @@ def data_note(meshsets) -> str:
             f"of the bounding-box diagonal. {NA_NOTE}")
 
 
-def _col(df: pd.DataFrame, *names):
-    """The first existing column among ``names`` (as a Series), else all-missing."""
-    for n in names:
-        if n in df:
-            return df[n]
-    return pd.Series([None] * len(df), index=df.index, dtype=object)
+def _col(df: pd.DataFrame, name: str) -> pd.Series:
+    """Column ``name`` (as a Series), all-missing when the summary has no such column."""
+    return df[name] if name in df else pd.Series([None] * len(df), index=df.index, dtype=object)
 
 
-def _value(df, model, method, *names):
-    """One cell of the long table: column ``names[0]`` (or a fallback) for (model, method);
-    None when the row is missing or its status is not ``ok``."""
+def _cell(df, model, method, name, statuses):
+    """One cell of the long table, None unless the row's status is one of ``statuses``."""
     row = df[(df["model"] == model) & (df["method"] == method)]
-    if row.empty or row["status"].iloc[0] != "ok":
+    if row.empty or row["status"].iloc[0] not in statuses:
         return None
-    v = _col(row, *names).iloc[0]
+    v = _col(row, name).iloc[0]
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
 
 
-def _value_any(df, model, method, *names):
-    """Like :func:`_value` but also for ``na`` rows (extraction numbers exist without a
-    reconstruction)."""
-    row = df[(df["model"] == model) & (df["method"] == method)]
-    if row.empty or row["status"].iloc[0] == "failed":
-        return None
-    v = _col(row, *names).iloc[0]
-    return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
+def _value(df, model, method, name):
+    """A measurement of (model, method): None unless its evaluation is ``ok``."""
+    return _cell(df, model, method, name, (records.OK,))
+
+
+def _value_any(df, model, method, name):
+    """A wireframe property of (model, method): also for ``na`` rows (the wireframe exists
+    without a reconstruction)."""
+    return _cell(df, model, method, name, (records.OK, records.NA))
 
 
 def _extracted(df, model, method, name):
@@ -145,7 +135,11 @@ def _extracted(df, model, method, name):
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else v
 
 
-def _paper(table: dict, model: str, *keys):
+def _paper(table: dict, model: str, p, *keys):
+    """The paper's number for a stand-in of that name (None for any other mesh: a folder mesh
+    that happens to be called "vase" is not the paper's vase)."""
+    if model not in p.get("standins", ()):
+        return None
     v = table.get(model.lower())
     for k in keys:
         v = None if v is None else v[k] if not isinstance(v, dict) or k in v else None
@@ -164,8 +158,8 @@ def table1(df, p):
         for m in patch_methods:
             r[f"{p['labels'][m]} n"] = _extracted(df, model, m, "n_proxies")
             r[f"{p['labels'][m]} patches"] = _extracted(df, model, m, "n_patches")
-        r["Patches (paper)"] = paper.TABLE1_PATCHES.get(model.lower())
-        r["Triangles (paper)"] = paper.TABLE3_TRIANGLES.get(model.lower())
+        r["Patches (paper)"] = _paper(paper.TABLE1_PATCHES, model, p)
+        r["Triangles (paper)"] = _paper(paper.TABLE3_TRIANGLES, model, p)
         rows.append(r)
     return (pd.DataFrame(rows), {}, "Table 1: number of patches per mesh: n is the VSA proxy "
             "count chosen by SWFG's patch-count search (or fixed in the config), as the paper's "
@@ -189,9 +183,9 @@ def table2(df, p):
         r = {"Model": model}
         for m in p["methods"]:
             lab = p["labels"][m]
-            r[f"{lab} Hausdorff"] = _value(df, model, m, "hausdorff", "distance.hausdorff")
-            r[f"{lab} RMS"] = _value(df, model, m, "rms", "distance.rms")
-        h, rms = (paper.TABLE2.get(model.lower()) or {}).get("SWFG", (None, None))
+            r[f"{lab} Hausdorff"] = _value(df, model, m, "hausdorff")
+            r[f"{lab} RMS"] = _value(df, model, m, "rms")
+        h, rms = _paper(paper.TABLE2, model, p, "SWFG") or (None, None)
         r["SWFG Hausdorff (paper)"], r["SWFG RMS (paper)"] = h, rms
         rows.append(r)
     out = pd.DataFrame(rows)
@@ -219,10 +213,10 @@ def table3(df, p):
             lab = p["labels"][m]
             r[f"{lab} CPU %"] = _extracted(df, model, m, "timing.cpu_percent")
             r[f"{lab} peak memory (MB)"] = _extracted(df, model, m, "timing.peak_rss_mb")
-        r["SWFG time (s) (paper)"] = _paper(paper.TABLE3_TIME, model, "SWFG")
-        r["Triangles (paper)"] = paper.TABLE3_TRIANGLES.get(model.lower())
-        r["SWFG CPU % (paper)"] = paper.TABLE3_CPU_PERCENT.get(model.lower())
-        r["SWFG memory (MB) (paper)"] = paper.TABLE3_MEMORY_MB.get(model.lower())
+        r["SWFG time (s) (paper)"] = _paper(paper.TABLE3_TIME, model, p, "SWFG")
+        r["Triangles (paper)"] = _paper(paper.TABLE3_TRIANGLES, model, p)
+        r["SWFG CPU % (paper)"] = _paper(paper.TABLE3_CPU_PERCENT, model, p)
+        r["SWFG memory (MB) (paper)"] = _paper(paper.TABLE3_MEMORY_MB, model, p)
         rows.append(r)
     out = pd.DataFrame(rows)
     fmt = {c: "{:.3f}" if "time" in c else "{:.1f}" for c in out.columns
@@ -241,18 +235,14 @@ def sharp_ratio(df, p):
         r = {"Model": model}
         for m in p["methods"]:
             lab = p["labels"][m]
-            r[f"{lab} sharp ratio"] = _value_any(df, model, m, "sharp_ratio", "wireframe.sharp_ratio")
-            r[f"{lab} reconstruction"] = _value_any(df, model, m, "reconstruction_method",
-                                                   "reconstruction.method", "recon_method")
+            r[f"{lab} sharp ratio"] = _value_any(df, model, m, "sharp_ratio")
+            r[f"{lab} reconstruction"] = _value_any(df, model, m, "recon_method")
         rows.append(r)
     out = pd.DataFrame(rows)
     fmt = {c: "{:.3f}" for c in out.columns if c.endswith("ratio")}
     return (out, fmt, f"Sharp-segment ratio (sharp curves / all curves) per wireframe and the "
             f"reconstruction it selects (< {p.get('sharp_ratio_threshold', 0.3)} → smooth, "
             f"otherwise cycles; paper §3.3.1, Fig. 5).")
-
-
-GT_PREFIXES = ("groundtruth", "curves", "gt")
 
 
 def groundtruth(df, p):
@@ -264,10 +254,9 @@ def groundtruth(df, p):
             for subset in ("sharp", "all"):
                 for tau in taus:
                     for k, lab in (("precision", "P"), ("recall", "R"), ("f1", "F1")):
-                        names = [f"{g}.{subset}.{k}@{tau:g}" for g in GT_PREFIXES]
-                        r[f"{subset} {lab}@{tau:g}"] = _value_any(df, model, m, *names)
-                r[f"{subset} Chamfer"] = _value_any(df, model, m, *[f"{g}.{subset}.chamfer"
-                                                                    for g in GT_PREFIXES])
+                        r[f"{subset} {lab}@{tau:g}"] = _value_any(df, model, m,
+                                                                  f"groundtruth.{subset}.{k}@{tau:g}")
+                r[f"{subset} Chamfer"] = _value_any(df, model, m, f"groundtruth.{subset}.chamfer")
             rows.append(r)
     out = pd.DataFrame(rows)
     fmt = {c: "{:.3f}" if "Chamfer" not in c else "{:.4f}" for c in out.columns
@@ -281,13 +270,15 @@ def groundtruth(df, p):
 def status(df, p):
     cols = {"Model": "model", "Method": "method", "Status": "status", "Stage": "stage",
             "Reason": "reason"}
-    out = pd.DataFrame({k: _col(df, v) for k, v in cols.items()})
+    # object columns throughout: pandas reads an all-empty column back as float64, which would
+    # refuse the "" written below (every model ok)
+    out = pd.DataFrame({k: _col(df, v).astype(object) for k, v in cols.items()})
     out["Method"] = out["Method"].map(lambda m: p["labels"].get(m, m))
     # a propagated failure names the stage where it happened (its "origin")
-    origin = _col(df, "origin")
+    origin = _col(df, "origin").astype(object)
     out["Stage"] = origin.where(origin.notna(), out["Stage"])
-    out.loc[out["Status"] != "failed", "Stage"] = ""
-    out.loc[out["Status"] == "ok", "Reason"] = ""
+    out["Stage"] = out["Stage"].where(out["Status"] == records.FAILED, "")
+    out["Reason"] = out["Reason"].where((out["Status"] != records.OK) & out["Reason"].notna(), "")
     return (out.sort_values(["Model", "Method"]).reset_index(drop=True), {},
             "Status of every (model, method) evaluation: ok; na (the wireframe admits no "
             "reconstruction, reason given); failed, with the stage where the failure happened "

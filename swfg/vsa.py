@@ -1,5 +1,4 @@
-"""Variational Shape Approximation (Cohen-Steiner, Alliez & Desbrun 2004) with the L2,1 metric,
-plus SWFG's patch-count search (paper §3.3.1, Fig. 6).
+"""Variational Shape Approximation (Cohen-Steiner, Alliez & Desbrun 2004) with the L2,1 metric.
 
 A partition is a per-face label array; every label is one proxy (a unit normal ``N_i``). With face
 normals ``n_f`` and areas ``A_f`` the L2,1 error of a face is ``A_f |n_f - N_i|^2`` and the best
@@ -13,12 +12,12 @@ Lloyd energies never increase: an iteration whose energy would rise is rejected 
 The flood is the one numba kernel (a heap cannot be vectorised); everything else is numpy. Splits
 work on :func:`restrict`-ed sub-meshes so that their cost follows the patch, not the mesh.
 
-The SWFG post-processing (coplanar merge, alpha separation, boundary relabelling, Alg. 1
-smoothing) lives in :mod:`swfg.patches`; :func:`partition` chains both.
+SWFG's post-processing (coplanar merge, alpha separation, boundary relabelling, Alg. 1 smoothing)
+lives in :mod:`swfg.patches`, the patch-count search (Fig. 6) in :mod:`swfg.search`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -26,16 +25,20 @@ from numba import njit
 from scipy.sparse.csgraph import connected_components
 
 from .mesh import Topology
+from .params import check, is_number
 
 SEEDINGS = ("hierarchical", "incremental", "random")
 
 
 @dataclass
 class VSAParams:
-    """Parameters of :func:`partition` (VSA, SWFG post-processing and the patch-count search).
+    """Parameters of plain VSA (:func:`vsa`); SWFG's post-processing has its own
+    (:class:`swfg.patches.PatchParams`), and so has the patch-count search
+    (:class:`swfg.search.SearchParams`).
 
     seeding : "hierarchical" (CGAL-style: double the proxies, each into a worst region, relax),
-        "incremental" (one proxy at a time into the worst region, relax) or "random" (``seed``).
+        "incremental" (one proxy at a time into the worst region, relax) or "random" (by the
+        ``seed`` argument of :func:`vsa`).
     max_iter, tol : Lloyd cap and relative-energy-drop stop (DESIGN §5.1).
     n_relax : Lloyd iterations after each seeding insertion.
     max_teleports : teleport attempts after convergence (merge the cheapest adjacent pair, reseed in
@@ -43,71 +46,21 @@ class VSAParams:
     teleport_iter : Lloyd iterations after each teleport (the partition around the moved proxy
         settles in a few: 5 gave energies within 0.2 % of 10 on the vase and telescope stand-ins,
         and a full ``max_iter`` run per teleport was a third of the VSA time).
-    merge_angle_deg : (§3.3.1 a) merge adjacent patches whose proxies differ by less; None disables.
-    alpha : (§3.3.1 b, Eq. 1-2) split patches whose normal variance exceeds it; None disables.
-    separation_factor : cap the alpha separation at this many times the patch count before it
-        (worst patches split first); None splits until every patch is below alpha.
-    relabel : (§3.3.1 c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
-    smooth : run Alg. 1 at the end (the pipeline normally calls
-        :func:`swfg.patches.smooth_boundaries` itself, after feature extraction).
-    fragment_frac : a disconnected fragment smaller than this fraction of its patch's area is
-        handed to a neighbour; larger fragments become patches of their own.
-    n0, step, n_max, search_tol, patience : the search (Fig. 6): n = n0, n0+step, ... up to n_max,
-        stopping once the objective's relative change stays below ``search_tol`` for ``patience``
-        consecutive steps; the first n of that stable run is chosen.
     """
 
     seeding: str = "hierarchical"
-    seed: int = 0
     max_iter: int = 30
     tol: float = 1e-4
     n_relax: int = 3
     max_teleports: int = 4
     teleport_iter: int = 5
-    merge_angle_deg: float | None = 10.0
-    alpha: float | None = 0.03
-    separation_factor: float | None = None
-    relabel: bool = True
-    smooth: bool = False
-    fragment_frac: float = 0.25
-    n0: int = 10
-    step: int = 3
-    n_max: int = 120
-    search_tol: float = 0.02
-    patience: int = 2
 
     def __post_init__(self):
-        if self.seeding not in SEEDINGS:
-            raise ValueError(f"seeding must be one of {SEEDINGS}, got {self.seeding!r}")
-        if self.max_iter < 1 or self.step < 1 or self.n0 < 1 or self.patience < 1:
-            raise ValueError("max_iter, step, n0 and patience must be >= 1")
-        if self.alpha is not None and not self.alpha > 0:
-            raise ValueError(f"alpha must be > 0 or None, got {self.alpha}")
-        if self.separation_factor is not None and not self.separation_factor >= 1:
-            raise ValueError(f"separation_factor must be >= 1 or None, got {self.separation_factor}")
-        if self.merge_angle_deg is not None and not 0 <= self.merge_angle_deg < 90:
-            raise ValueError(f"merge_angle_deg must be in [0, 90), got {self.merge_angle_deg}")
-
-
-@dataclass
-class Partition:
-    """Result of :func:`partition`.
-
-    labels : (m,) int64, contiguous 0..k-1, every patch edge-connected
-    proxies : (k, 3) unit normals (area-weighted mean face normal of each patch)
-    energy_history : L2,1 energy after each accepted Lloyd iteration / teleport of the final VSA
-        run (non-increasing)
-    n_patches : k, the number of patches after post-processing
-    search_curve : [(n_proxies, objective)] for every n tried by the search (empty for a fixed n)
-    n_proxies : the VSA proxy count used (chosen by the search, or the one asked for)
-    """
-
-    labels: np.ndarray
-    proxies: np.ndarray
-    energy_history: list[float]
-    n_patches: int
-    search_curve: list[tuple[int, float]] = field(default_factory=list)
-    n_proxies: int = 0
+        check(self.seeding in SEEDINGS, "vsa", "seeding", self.seeding, f"one of {SEEDINGS}")
+        for name in ("max_iter", "n_relax", "teleport_iter"):
+            check(getattr(self, name) >= 1, "vsa", name, getattr(self, name), ">= 1")
+        check(self.max_teleports >= 0, "vsa", "max_teleports", self.max_teleports, ">= 0")
+        check(is_number(self.tol) and self.tol >= 0, "vsa", "tol", self.tol, "a number >= 0")
 
 
 # --------------------------------------------------------------------------------------------
@@ -636,7 +589,7 @@ def compact_with_proxies(labels, proxies):
     return new, P
 
 
-def seed_partition(topo: Topology, k: int, params: VSAParams):
+def seed_partition(topo: Topology, k: int, params: VSAParams, seed: int = 0):
     """An initial partition with ``k`` proxies (at least one per mesh component).
 
     Returns
@@ -649,7 +602,7 @@ def seed_partition(topo: Topology, k: int, params: VSAParams):
         raise ValueError(f"{k} proxies asked for a mesh of {m} faces")
     k = max(k, len(base))
     if params.seeding == "random":
-        rng = np.random.default_rng(params.seed)
+        rng = np.random.default_rng(seed)
         comp = topo.face_components
         # one random face per component, then random distinct faces
         perm = rng.permutation(m)
@@ -664,7 +617,7 @@ def seed_partition(topo: Topology, k: int, params: VSAParams):
     return labels, P
 
 
-def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=None):
+def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=None, seed: int = 0):
     """Plain VSA with ``k`` proxies: seeding (or a warm start), Lloyd, teleports.
 
     Parameters
@@ -679,12 +632,12 @@ def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=Non
     """
     params = params or VSAParams()
     if init_labels is None:
-        labels, P = seed_partition(topo, k, params)
+        labels, P = seed_partition(topo, k, params, seed)
     else:
         labels = np.asarray(init_labels, dtype=np.int64)
         if labels.shape != (len(topo.F),):
             raise ValueError(f"init_labels must have shape ({len(topo.F)},), got {labels.shape}")
-        labels = enforce_connectivity(topo, labels, params.fragment_frac)
+        labels = enforce_connectivity(topo, labels)
         P = fit_proxies(topo, labels)
         while len(P) > max(k, len(_component_seeds(topo))):
             c = merge_costs(topo, labels)
@@ -702,83 +655,3 @@ def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=Non
         history.append(energy(topo, labels, P))
     labels, P = compact_with_proxies(labels, P)
     return labels, P, history
-
-
-# --------------------------------------------------------------------------------------------
-# entry point
-
-
-def partition(topo: Topology, n_patches: int | None = None, params: VSAParams | None = None,
-              objective=None, init_labels=None) -> Partition:
-    """SWFG's patch generation (§3.3.1): VSA, then coplanar merge, alpha separation and boundary
-    relabelling (:func:`swfg.patches.postprocess`); with ``n_patches=None`` the patch-count search
-    of Fig. 6 picks the number of proxies.
-
-    Parameters
-    ----------
-    topo : Topology of a validated mesh
-    n_patches : number of VSA proxies, or None to search n = n0, n0+step, ...
-    params : VSAParams
-    objective : callable ``objective(labels) -> float`` (lower is better) scoring a post-processed
-        partition during the search (the pipeline passes the reconstruction Hausdorff distance);
-        default: its L2,1 energy (the raw VSA energy would not do: it keeps falling by ~2 step/n
-        per step, so it never looks stable before n_max)
-    init_labels : (m,) warm start for the first VSA run
-
-    Returns
-    -------
-    Partition
-    """
-    from .patches import postprocess
-
-    params = params or VSAParams()
-    if n_patches is not None:
-        raw, P, hist = vsa(topo, int(n_patches), params, init_labels)
-        labels = postprocess(topo, raw, params)
-        curve, n_used = [], int(n_patches)
-    else:
-        labels, hist, curve, n_used = _search(topo, params, objective, init_labels)
-    if params.smooth:
-        labels = smooth_boundaries(topo, labels)
-    labels = compact(labels)
-    return Partition(labels=labels, proxies=fit_proxies(topo, labels), energy_history=hist,
-                     n_patches=int(labels.max()) + 1, search_curve=curve, n_proxies=n_used)
-
-
-def _search(topo, params: VSAParams, objective, init_labels):
-    """Fig. 6: n = n0, n0+step, ..., warm-starting each n from the previous VSA partition."""
-    from .patches import postprocess
-
-    m = len(topo.F)
-    n_max = min(params.n_max, m)
-    curve, results = [], []
-    raw = init_labels
-    n = min(max(params.n0, len(_component_seeds(topo))), n_max)  # a tiny mesh still gets one n
-    stable = 0
-    while n <= n_max:
-        raw, P, hist = vsa(topo, n, params, raw)
-        labels = postprocess(topo, raw, params)
-        value = float(energy(topo, labels) if objective is None else objective(labels))
-        curve.append((n, value))
-        results.append((labels, hist, n))
-        if len(curve) > 1:
-            prev = curve[-2][1]
-            rel = abs(value - prev) / max(abs(prev), 1e-300)
-            stable = stable + 1 if rel < params.search_tol else 0
-            if stable >= params.patience:
-                break
-        n += params.step
-    if not results:
-        raise ValueError(f"nothing to search: n_max={n_max} is below the mesh's component count")
-    # the first n of the stable run; without one (n_max reached) the last n tried
-    pick = len(results) - 1 - stable if stable >= params.patience else len(results) - 1
-    labels, hist, n_used = results[pick]
-    return labels, hist, curve, n_used
-
-
-def smooth_boundaries(topo: Topology, labels) -> np.ndarray:
-    """Alg. 1 saw-tooth smoothing; see :func:`swfg.patches.smooth_boundaries` (re-exported here,
-    as the agreed interface names it in this module)."""
-    from .patches import smooth_boundaries as smooth
-
-    return smooth(topo, labels)

@@ -14,10 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from . import graph
-from .io import atomic_write, read_json, write_json
+from .io import atomic_write, dumps_json, read_json
 
 FORMAT = "swfg-wireframe/1"
 KINDS = ("boundary", "feature", "extension")
+#: A curve is sharp when the median |dihedral| along it is at least this (DESIGN.md §6).
+SHARP_ANGLE_DEG = 30.0
 
 
 @dataclass
@@ -99,7 +101,7 @@ def curves_from_edges(edges, kind="feature", breaks=None) -> list[Curve]:
     return [Curve(v, kind=kind) for v, _ in graph.chains(edges, breaks)]
 
 
-def is_sharp(curve: Curve, topo, angle_deg: float = 30.0) -> bool:
+def is_sharp(curve: Curve, topo, angle_deg: float = SHARP_ANGLE_DEG) -> bool:
     """Median |dihedral| along the curve's mesh edges ≥ ``angle_deg`` (DESIGN.md §6)."""
     ids = topo.edge_ids(curve.edges)
     ids = ids[ids >= 0]
@@ -108,7 +110,7 @@ def is_sharp(curve: Curve, topo, angle_deg: float = 30.0) -> bool:
     return bool(np.degrees(np.median(np.abs(topo.dihedral[ids]))) >= angle_deg)
 
 
-def classify_sharp(curves, topo, angle_deg: float = 30.0) -> list[Curve]:
+def classify_sharp(curves, topo, angle_deg: float = SHARP_ANGLE_DEG) -> list[Curve]:
     """Set each curve's ``sharp`` flag in place (and return the list)."""
     for c in curves:
         c.sharp = is_sharp(c, topo, angle_deg)
@@ -160,9 +162,14 @@ def from_dict(d: dict, name="<wireframe>") -> Wireframe:
                      mesh=d.get("mesh", {}), stats=d.get("stats", {}), timing=d.get("timing", {}))
 
 
+def json_text(wf: Wireframe) -> str:
+    """The ``*.wire.json`` text of ``wf``."""
+    return dumps_json(to_dict(wf), indent=None)
+
+
 def write_json_file(wf: Wireframe, path: str | os.PathLike) -> Path:
     """Atomically write ``*.wire.json``."""
-    return write_json(path, to_dict(wf), indent=None)
+    return atomic_write(path, json_text(wf))
 
 
 def read(path: str | os.PathLike) -> Wireframe:
@@ -175,20 +182,37 @@ def read(path: str | os.PathLike) -> Wireframe:
     return from_dict(d, name=str(path))
 
 
-def write_obj(wf: Wireframe, V, path: str | os.PathLike) -> Path:
-    """Atomically write a viewer-friendly OBJ: the used vertices as ``v`` lines and one ``l``
-    polyline per curve (1-based indices), grouped ``g sharp`` / ``g smooth``."""
+def obj_text(wf: Wireframe, V, wire_sha256: str = "") -> str:
+    """A viewer-friendly OBJ: the used vertices as ``v`` lines and one ``l`` polyline per curve
+    (1-based indices), grouped ``g sharp`` / ``g smooth``; the header names the hash of the
+    ``*.wire.json`` it was written with (:func:`obj_wire_sha256` reads it back)."""
     V = np.asarray(V)
     ids = wf.vertex_ids()
     local = {int(v): i + 1 for i, v in enumerate(ids)}
-    lines = [f"# {FORMAT} method={wf.method} curves={len(wf.curves)}"]
+    lines = [f"# {FORMAT} method={wf.method} curves={len(wf.curves)}"
+             + (f" wire_sha256={wire_sha256}" if wire_sha256 else "")]
     lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in V[ids]]
     for flag in (True, False):
         group = [c for c in wf.curves if bool(c.sharp) == flag]
         if group:
             lines.append("g sharp" if flag else "g smooth")
             lines += ["l " + " ".join(str(local[int(v)]) for v in c.vertices) for c in group]
-    return atomic_write(path, "\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
+
+
+def write_obj(wf: Wireframe, V, path: str | os.PathLike) -> Path:
+    """Atomically write :func:`obj_text`."""
+    return atomic_write(path, obj_text(wf, V))
+
+
+def obj_wire_sha256(path: str | os.PathLike) -> str:
+    """The ``wire_sha256`` in a ``*.wire.obj`` header ("" when it has none)."""
+    with open(path, encoding="utf-8") as fh:
+        head = fh.readline()
+    for tok in head.split():
+        if tok.startswith("wire_sha256="):
+            return tok.split("=", 1)[1]
+    return ""
 
 
 def read_obj(path: str | os.PathLike):
@@ -233,3 +257,45 @@ def obj_path(path: str | os.PathLike):
 
     points, polys, _ = read_obj(path)
     return trimesh.path.Path3D(entities=[Line(p) for p in polys], vertices=points, process=False)
+
+
+def corners(chain_list, V, corner_angle_deg: float) -> np.ndarray:
+    """Interior chain vertices where the turning angle between the incoming and outgoing edge
+    exceeds ``corner_angle_deg``; for closed chains the start vertex is tested too.
+
+    Parameters
+    ----------
+    chain_list : list of (vertices, closed) from :func:`swfg.graph.chains`
+    V : (n, 3)
+
+    Returns
+    -------
+    (c,) int64 vertex ids
+    """
+    if corner_angle_deg >= 180 or not chain_list:
+        return np.empty(0, dtype=np.int64)
+    prev, mid, nxt = [], [], []
+    for c, closed in chain_list:
+        if closed:  # c[0] == c[-1]: wrap around so the start vertex is tested as well
+            ring = c[:-1]
+            prev.append(np.roll(ring, 1)), mid.append(ring), nxt.append(np.roll(ring, -1))
+        elif len(c) >= 3:
+            prev.append(c[:-2]), mid.append(c[1:-1]), nxt.append(c[2:])
+    if not mid:
+        return np.empty(0, dtype=np.int64)
+    p, m, n = (np.concatenate(x) for x in (prev, mid, nxt))
+    a, b = V[m] - V[p], V[n] - V[m]
+    cos = np.einsum("ij,ij->i", a, b) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+    return np.unique(m[cos < np.cos(np.radians(corner_angle_deg))])
+
+
+def split_and_prune(edges, topo, corner_angle_deg, min_length, kind="feature"):
+    """Chain ``edges``, split at junctions and corners, drop chains shorter than
+    ``min_length * topo.diagonal``. Returns a list of :class:`swfg.wireframe.Curve`."""
+    first = graph.chains(edges)
+    brk = corners(first, topo.V, corner_angle_deg)
+    curves = curves_from_edges(edges, kind=kind, breaks=brk) if len(brk) else \
+        [Curve(v, kind=kind) for v, _ in first]
+    V = topo.V
+    bar = min_length * topo.diagonal
+    return [c for c in curves if np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() >= bar]

@@ -8,9 +8,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from baselines import crest, dihedral
+from swfg import methods
 from swfg import wireframe as wfm
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.mesh import Topology, load_mesh, normalize, validate
+
+
+def _run(module, V, F, params=None, topo=None):
+    """A baseline as the harness and the CLI run it (swfg.methods.run: sharp flags, stats)."""
+    return methods.run(f"{module.__name__}:extract", V, F, params, topo=topo).wireframe
 
 
 def _norm(V, F):
@@ -65,7 +71,7 @@ def assert_valid_wireframe(wf, V, F):
 
 def test_dihedral_cube(cube):
     V, F = cube
-    wf = dihedral.extract(V, F)
+    wf = _run(dihedral, V, F)
     assert wf.method == "dihedral"
     assert len(wf.curves) == 12
     assert all(c.sharp for c in wf.curves)
@@ -81,11 +87,11 @@ def test_dihedral_cube(cube):
 
 
 def test_dihedral_sphere_and_threshold(sphere, cube):
-    assert dihedral.extract(*sphere).curves == []
+    assert _run(dihedral, *sphere).curves == []
     # a cube's edges are 90°: above any threshold below 90, none at 91
     V, F = cube
-    assert len(dihedral.extract(V, F, {"angle_deg": 89.0}).curves) == 12
-    assert dihedral.extract(V, F, {"angle_deg": 91.0}).curves == []
+    assert len(_run(dihedral, V, F, {"angle_deg": 89.0}).curves) == 12
+    assert _run(dihedral, V, F, {"angle_deg": 91.0}).curves == []
 
 
 def test_dihedral_corners_split_an_open_boundary():
@@ -96,13 +102,13 @@ def test_dihedral_corners_split_an_open_boundary():
     q = np.stack([idx[:-1, :-1], idx[1:, :-1], idx[1:, 1:], idx[:-1, 1:]], -1).reshape(-1, 4)
     V, F = _norm(np.stack([X.ravel(), Y.ravel(), 0 * X.ravel()], 1),
                  np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]]))
-    wf = dihedral.extract(V, F)
+    wf = _run(dihedral, V, F)
     assert len(wf.curves) == 4 and all(not c.sharp for c in wf.curves)
     assert_valid_wireframe(wf, V, F)
-    assert len(dihedral.extract(V, F, {"corner_angle_deg": 180.0}).curves) == 1  # one closed loop
-    assert dihedral.extract(V, F, {"include_boundary": False}).curves == []
+    assert len(_run(dihedral, V, F, {"corner_angle_deg": 180.0}).curves) == 1  # one closed loop
+    assert _run(dihedral, V, F, {"include_boundary": False}).curves == []
     # all four sides are 1/sqrt(2) of the diagonal long: dropped by min_length 0.75
-    assert dihedral.extract(V, F, {"min_length": 0.75}).curves == []
+    assert _run(dihedral, V, F, {"min_length": 0.75}).curves == []
 
 
 @pytest.mark.parametrize("bad", [{"angle_deg": 0}, {"angle_deg": 180}, {"angle_deg": "30"},
@@ -110,7 +116,7 @@ def test_dihedral_corners_split_an_open_boundary():
                                  {"min_length": float("nan")}, {"angle_deg": True}])
 def test_dihedral_bad_params(cube, bad):
     with pytest.raises(ValueError):
-        dihedral.extract(*cube, bad)
+        _run(dihedral, *cube, bad)
 
 
 @settings(max_examples=25, deadline=None)
@@ -123,7 +129,7 @@ def test_dihedral_rejects_bad_angles(value):
 
 def test_crest_rounded_cube(rcube, tmp_path):
     V, F = rcube
-    wf = crest.extract(V, F)
+    wf = _run(crest, V, F)
     back = wfm.read(wfm.write_json_file(wf, tmp_path / "c.wire.json"))
     assert [c.vertices.tolist() for c in back.curves] == [c.vertices.tolist() for c in wf.curves]
     assert len(wfm.obj_path(wfm.write_obj(wf, V, tmp_path / "c.wire.obj")).entities) == len(wf.curves)
@@ -146,21 +152,21 @@ def test_crest_rounded_cube(rcube, tmp_path):
 
 
 def test_crest_sphere_and_filters(sphere, rcube):
-    wf = crest.extract(*sphere)
+    wf = _run(crest, *sphere)
     assert wf.curves == [] and wf.stats["n_lines_traced"] > 0
     V, F = rcube
-    none = crest.extract(V, F, {"filter": "none", "min_length": 0.0})
-    beta = crest.extract(V, F, {"filter": "beta"})
+    none = _run(crest, V, F, {"filter": "none", "min_length": 0.0})
+    beta = _run(crest, V, F, {"filter": "beta"})
     assert none.stats["n_lines_kept"] == none.stats["n_lines_traced"]
     assert beta.stats["n_lines_kept"] < none.stats["n_lines_kept"]
-    assert crest.extract(V, F, {"kinds": ["valley"]}).curves == []  # convex: no valleys
+    assert _run(crest, V, F, {"kinds": ["valley"]}).curves == []  # convex: no valleys
 
 
 @pytest.mark.parametrize("bad", [{"filter": "ohtake2"}, {"T": -1}, {"kinds": []}, {"kinds": ["ridges"]},
                                  {"l_ref": float("inf")}, {"foo": 1}])
 def test_crest_bad_params(sphere, bad):
     with pytest.raises(ValueError):
-        crest.extract(*sphere, bad)
+        _run(crest, *sphere, bad)
 
 
 def test_baselines_on_a_cad_part(hexme_dir):
@@ -168,7 +174,7 @@ def test_baselines_on_a_cad_part(hexme_dir):
     V, _ = normalize(V)
     topo = Topology(V, F)
     for mod in (dihedral, crest):
-        wf = mod.extract(V, F, topo=topo)
+        wf = _run(mod, V, F, topo=topo)
         assert wf.curves
         assert_valid_wireframe(wf, V, F)
         assert wf.stats["n_curves"] == len(wf.curves)

@@ -9,12 +9,27 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from swfg import pipeline
-from swfg.io import dumps_json
+from swfg import datasets, methods
+from swfg import wireframe as wfm
 from swfg.cad import gmsh_session, mesh_current_model
+from swfg.cli import parse_params
+from swfg.io import dumps_json, read_patches
 from swfg.merge import invariant_violations
 from swfg.mesh import Topology, normalize, validate
-from swfg.pipeline import SWFGParams, extract, extract_full
+from swfg.params import from_dict, to_dict
+from swfg.pipeline import SWFGParams
+
+SWFG = "swfg.pipeline:extract"
+
+
+def extract_full(V, F, params=None, topo=None):
+    """SWFG as the harness and the CLI run it: (wireframe, labels, extraction)."""
+    ext = methods.run(SWFG, V, F, params, topo=topo, method="swfg")
+    return ext.wireframe, ext.labels, ext
+
+
+def extract(V, F, params=None):
+    return extract_full(V, F, params)[0]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -86,41 +101,46 @@ def assert_invariants(wf, V, F):
 # parameters
 
 
-def test_params_defaults_are_the_papers():
+def test_paper_values_are_the_defaults():
+    # the parameters the paper gives a value for: alpha 0.03 (§3.3.1 b), sharp segments at 30°
+    # and the 0.3 sharp ratio (§3.3.1, Fig. 5), the search stepping by 3 (Fig. 6); every other
+    # default is ours and says so where it is declared
     p = SWFGParams()
-    assert (p.alpha, p.merge_angle_deg, p.sharp_angle_deg, p.ratio_threshold, p.beta_l_ref) == (0.03, 10.0, 30.0, 0.3, 0.05)
-    assert p.n_patches is None and p.search_objective == "hausdorff"
+    assert (p.patches.alpha, p.sharp_angle_deg, p.ratio_threshold, p.search.step) == (0.03, 30.0, 0.3, 3)
+    assert p.n_patches is None and p.search.objective == "hausdorff"
 
 
-def test_params_from_partial_dict_and_alias():
-    p = SWFGParams.from_dict({"n_patches": 20, "lambda": 0.7, "crest_kinds": ["ridge"]})
-    assert p.n_patches == 20 and p.lam == 0.7 and p.crest_kinds == ("ridge",)
-    assert p.alpha == 0.03
-    d = p.to_dict()
-    assert SWFGParams.from_dict(d) == p
+def test_params_from_nested_and_dotted_dicts():
+    p = from_dict(SWFGParams, {"n_patches": 20, "extension.lam": 0.7, "features": {"kinds": ["ridge"]}})
+    assert p.n_patches == 20 and p.extension.lam == 0.7 and p.features.kinds == ("ridge",)
+    assert p.patches.alpha == 0.03
+    d = to_dict(p)
+    assert from_dict(SWFGParams, d) == p
+    assert d["extension"]["lam"] == 0.7
     json.dumps(d)
 
 
 @pytest.mark.parametrize("bad, match", [
-    ({"alhpa": 0.1}, "unknown SWFG parameter.*alhpa"),
+    ({"alhpa": 0.1}, r"unknown parameter.*alhpa.*valid.*patches\.alpha"),
+    ({"patches": {"alhpa": 0.1}}, r"patches: unknown parameter.*alhpa"),
     ({"n_patches": "many"}, "n_patches"),
     ({"n_patches": 0}, "n_patches"),
-    ({"lam": 2.0}, "lam"),
-    ({"alpha": True}, "alpha"),
-    ({"search_objective": "rms"}, "search_objective"),
-    ({"seeding": "best"}, "seeding"),
-    ({"lam": 0.5, "lambda": 0.5}, "either"),
+    ({"extension.lam": 2.0}, "lam"),
+    ({"patches.alpha": True}, "alpha"),
+    ({"search.objective": "rms"}, "objective"),
+    ({"vsa.seeding": "best"}, "seeding"),
+    ({"search": 3}, "mapping"),
 ])
 def test_params_reject_bad_input(bad, match):
     with pytest.raises(ValueError, match=match):
-        SWFGParams.from_dict(bad)
+        from_dict(SWFGParams, bad)
 
 
 def test_cli_param_parsing():
-    assert pipeline.parse_params(["lam=0.7", "crest_kinds=[\"ridge\"]", "seeding=random"]) == \
-        {"lam": 0.7, "crest_kinds": ["ridge"], "seeding": "random"}
+    assert parse_params(["extension.lam=0.7", "features.kinds=[\"ridge\"]", "vsa.seeding=random"]) == \
+        {"extension.lam": 0.7, "features.kinds": ["ridge"], "vsa.seeding": "random"}
     with pytest.raises(ValueError, match="K=V"):
-        pipeline.parse_params(["lam"])
+        parse_params(["lam"])
 
 
 # --------------------------------------------------------------------------------------------
@@ -140,6 +160,7 @@ def test_cube_gives_twelve_sharp_boundary_curves(meshes):
     assert set(wf.timing["stages"]) >= {"vsa_s", "curvature_s", "crest_s", "filter_s", "extension_s",
                                          "smooth_s", "merge_s", "search_s", "total_s"}
     assert wf.params["n_patches"] == 6 and wf.method == "swfg"
+    assert wf.timing["measured"]["wall_s"] > 0
 
 
 def _doubling(wf, V, tol):
@@ -181,7 +202,7 @@ def test_filleted_cylinder_crest_lines_do_not_double_the_fillet_boundaries(meshe
     assert sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() for c in along) > 1.0
     # without near-duplicate removal, crest lines on the fillet double those boundaries...
     tol = wf.stats["dup_tol_used"]
-    raw, _, _ = extract_full(V, F, {"n_patches": 8, "dup_tol": 0.0, "dup_tol_edges": 0.0}, topo=topo)
+    raw, _, _ = extract_full(V, F, {"n_patches": 8, "merge": {"dup_tol": 0.0, "dup_tol_edges": 0.0}}, topo=topo)
     doubled_raw = _doubling(raw, V, tol).sum()
     assert doubled_raw > 0.5
     # ...with it they are gone: what is left near a boundary is where a curve meets it, each
@@ -210,7 +231,7 @@ def test_invariants_on_several_meshes(meshes, name):
 def test_deterministic(meshes):
     V, F = meshes("l_block")
     a, b = extract(V, F, {"n_patches": 10}), extract(V, F, {"n_patches": 10})
-    da, db = (pipeline.wfm.to_dict(w) for w in (a, b))
+    da, db = (wfm.to_dict(w) for w in (a, b))
     da.pop("timing"), db.pop("timing")
     assert dumps_json(da) == dumps_json(db)
 
@@ -223,23 +244,32 @@ def test_patch_betas_are_crest_beta_per_patch(meshes):
     topo = Topology(V, F)
     curv = curvature(topo)
     labels = (topo.face_centroids[:, 0] > 0).astype(np.int64) + 2 * (topo.face_centroids[:, 1] > 0)
-    got = pipeline._patch_betas(topo, curv, labels)
+    from swfg.crest import patch_betas
+
+    got = patch_betas(topo, curv, labels)
     for q in range(4):
         assert got[q] == pytest.approx(beta(curv, np.unique(F[labels == q])), rel=1e-12)
 
 
-def test_search_by_reconstruction_hausdorff(meshes):
+def test_search_curve_is_the_reconstruction_hausdorff_of_each_candidate(meshes):
+    from swfg.evaluate import evaluate
+
     V, F = meshes("l_block")
-    params = {"search_n0": 4, "search_step": 3, "search_n_max": 13, "search_patience": 1, "search_tol": 0.5}
-    wf, labels, part = extract_full(V, F, params)
+    params = {"search": {"n0": 4, "step": 3, "n_max": 13, "patience": 1, "tol": 0.5}}
+    wf, labels, ext = extract_full(V, F, params)
     curve = wf.stats["search_curve"]
     assert len(curve) >= 2 and [n for n, _ in curve] == list(range(4, 4 + 3 * len(curve), 3))
-    assert all(h is None or (0 < h < 1) for _, h in curve)
-    assert part.n_proxies in [n for n, _ in curve]
-    assert wf.stats["n_patches"] == int(labels.max()) + 1
+    assert ext.n_proxies in [n for n, _ in curve]
+    # the chosen candidate's objective is exactly what evaluate() measures for its wireframe
+    # with the search's sampling (an independent path: files-level reconstruction + MeshLab)
+    p = SWFGParams()
+    h = dict(curve)[ext.n_proxies]
+    res = evaluate(V, F, wf, samples_per_face=p.search.samples_per_face, seed=p.seed)
+    assert res["status"] == "ok" and h == res["hausdorff"]
+    assert wf.stats["n_patches"] == len(np.unique(labels))
     assert wf.timing["stages"]["search_s"] > 0
     assert_invariants(wf, V, F)
-    dumps_json(pipeline.wfm.to_dict(wf))  # refuses NaN/inf: N.A. points must be None
+    dumps_json(wfm.to_dict(wf))  # refuses NaN/inf: N.A. points must be None
 
 
 # --------------------------------------------------------------------------------------------
@@ -254,23 +284,22 @@ def test_cli_extract_writes_json_obj_png_and_labels(meshes, tmp_path, capsys):
     src = write_mesh(tmp_path / "cube.ply", V, F)
     out = tmp_path / "out" / "cube.wire.json"
     npz = tmp_path / "out" / "cube.patches.npz"
-    rc = main(["extract", str(src), "-o", str(out), "--patches", "6", "--param", "lam=0.7",
+    rc = main(["extract", str(src), "-o", str(out), "--patches", "6", "--param", "extension.lam=0.7",
                "--labels", str(npz)])
     assert rc == 0
-    lines = capsys.readouterr().out.splitlines()
-    assert any("curvature" in m for m in lines) and any("merge" in m for m in lines)
     d = json.loads(out.read_text())
-    assert d["format"] == "swfg-wireframe/1" and d["params"]["lam"] == 0.7 and d["params"]["n_patches"] == 6
+    assert d["format"] == "swfg-wireframe/1" and d["params"]["extension"]["lam"] == 0.7
+    assert d["params"]["n_patches"] == 6
     assert d["stats"]["n_curves"] == 12
     obj = (tmp_path / "out" / "cube.wire.obj").read_text()
     assert obj.count("\nl ") == 12
     png = tmp_path / "out" / "cube.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    z = np.load(npz)
-    assert z["labels"].shape == (len(F),) and int(z["n_patches"]) == 6
+    z = read_patches(npz, wire_sha256=methods.check_outputs(out, tmp_path / "out" / "cube.wire.obj"))
+    assert z["labels"].shape == (len(F),) and z["n_patches"] == 6
 
 
-def test_cli_extract_reports_bad_parameter(meshes, tmp_path, capsys):
+def test_cli_extract_reports_bad_parameter(meshes, tmp_path, capfd):
     from swfg.cli import main
     from swfg.io import write_mesh
 
@@ -278,41 +307,33 @@ def test_cli_extract_reports_bad_parameter(meshes, tmp_path, capsys):
     src = write_mesh(tmp_path / "cube.ply", V, F)
     rc = main(["extract", str(src), "-o", str(tmp_path / "x.wire.json"), "--param", "nope=1"])
     assert rc == 2
-    assert "unknown SWFG parameter" in capsys.readouterr().err
+    assert "unknown parameter(s) ['nope']" in capfd.readouterr().err
 
 
 # --------------------------------------------------------------------------------------------
 # the 12 stand-ins
 
 
-@pytest.fixture(scope="session")
-def standin_dir(tmp_path_factory):
-    datasets = pytest.importorskip("swfg.datasets")
-    return datasets, tmp_path_factory.mktemp("standins")
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["buckle", "fighter", "gear", "holder", "latch", "mixer", "raised", "roller",
                                   "sofa", "tap", "telescope", "vase"])
-def test_standin_wireframe_and_png(standin_dir, name):
+def test_standin_wireframe_and_png(tmp_path, name):
     import matplotlib.image as mpimg
 
     from swfg.mesh import load_mesh
     from swfg.paper import TABLE1_PATCHES
     from swfg.render import SHARP_RED, mesh_png, patch_colors, wireframe_curves
 
-    datasets, d = standin_dir
-    built = ROOT / "results" / "meshes" / f"{name}.ply"  # the workflow's mesh, when it has run
-    try:
-        V, F, _ = load_mesh(built, repair=False)
-    except ValueError:  # absent, or a failed job's placeholder
-        spec = datasets.list_models({"type": "standins", "names": [name]})[name]
-        datasets.build(spec, d / f"{name}.ply")
-        V, F, _ = load_mesh(d / f"{name}.ply", repair=False)
+    spec = datasets.list_models({"type": "standins", "names": [name]})[name]
+    datasets.build(spec, tmp_path / f"{name}.ply")
+    V, F, _ = load_mesh(tmp_path / f"{name}.ply", repair=False)
     wf, labels, _ = extract_full(V, F, {"n_patches": TABLE1_PATCHES[name]})
-    assert wf.stats["n_curves"] > 0 and wf.stats["n_patches"] >= 1
+    # every curve a valid mesh-edge path meeting others only at endpoints, sharp flags by the rule
+    assert wf.stats["n_curves"] > 0 and wf.stats["n_patches"] == len(np.unique(labels))
     assert_invariants(wf, V, F)
-    png = mesh_png(d / f"{name}.png", V, F, face_colors=patch_colors(labels), curves=wireframe_curves(wf, V))
+    topo = Topology(V, F)
+    assert [c.sharp for c in wf.curves] == [wfm.is_sharp(c, topo) for c in wf.curves]
+    png = mesh_png(tmp_path / f"{name}.png", V, F, face_colors=patch_colors(labels), curves=wireframe_curves(wf, V))
     img = mpimg.imread(png)[..., :3]
     # the wireframe is drawn: pixels in the sharp-red colour when there are sharp curves
     red = (np.abs(img - np.asarray(SHARP_RED)).max(axis=2) < 0.08).sum()

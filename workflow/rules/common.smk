@@ -1,16 +1,19 @@
-# Shared by all the .smk files: the models and methods of this run, wildcard regexes, and the
-# small parameter helpers the rules call (the logic lives in swfg.stages).
+# Shared by all the .smk files: the models and methods of this run, resolved and checked now
+# (swfg.harness.config), so a bad config fails before any job runs.
 import re
 
-from swfg import stages
+from swfg.harness import config as cfg
 from swfg.tables import TABLES, TABLE_FORMATS
 
-MODELS = stages.select_models(config)  # {model: spec}
+MODELS = cfg.select_models(config)  # {model: spec}
 if not MODELS:
     raise ValueError("no models: the mesh sets are empty or config 'models' selects none")
+cfg.check_methods(config)
 METHODS = list(config["methods"])
 PATCH_METHODS = [m for m in METHODS if config["methods"][m]["patches"]]
 LABELS = {m: config["methods"][m].get("label", m) for m in METHODS}
+SETTINGS = cfg.settings(config)
+JOB_SCRIPT = "../scripts/job.py"
 
 
 def alternation(names):
@@ -19,10 +22,17 @@ def alternation(names):
 
 
 def extract_params(w):
+    """A job's method: its entry, its full resolved parameters, the evaluation's sharp rule."""
     return {
         "entry": config["methods"][w.method]["entry"],
-        "params": stages.method_params(config, w.method, w.model),
+        "params": cfg.method_params(config, w.method, w.model),
+        "sharp_angle_deg": SETTINGS["reconstruction"]["sharp_angle_deg"],
     }
+
+
+def runtime(job):
+    """Minutes for a cluster's time limit: the job's own timeout plus a minute."""
+    return int(config["timeouts"][job] // 60 + 1)
 
 
 def table_outputs(flag=True):

@@ -7,7 +7,7 @@ rule figure_search:
     wildcard_constraints:
         method=alternation(PATCH_METHODS),
     input:
-        record_extract="results/wireframes/{method}/{model}.record.json",
+        record_extract=rules.extract_with_patches.output.record,
     output:
         png=report(
             "results/figures/search/{method}/{model}.png",
@@ -17,26 +17,27 @@ rule figure_search:
             labels={"model": "{model}", "method": "{method}"},
         ),
     params:
-        paper_n=lambda w: stages.paper_patches(w.model),
+        job="figure_search",
+        paper_n=lambda w: cfg.paper_patches(w.model, MODELS[w.model]),
     log:
         "results/logs/figures/search/{method}/{model}.log",
     benchmark:
         "results/benchmarks/figures/search/{method}/{model}.tsv"
     script:
-        "../scripts/figure.py"
+        JOB_SCRIPT
 
 
 rule figure_panel:
     wildcard_constraints:
         method=alternation(PATCH_METHODS),
     input:
-        mesh="results/meshes/{model}.ply",
-        record_mesh="results/meshes/{model}.record.json",
-        patches="results/wireframes/{method}/{model}.patches.npz",
-        wire="results/wireframes/{method}/{model}.wire.json",
-        record_extract="results/wireframes/{method}/{model}.record.json",
-        recon="results/recon/{method}/{model}.ply",
-        metrics="results/metrics/{method}/{model}.json",
+        mesh=rules.mesh.output.mesh,
+        record_mesh=rules.mesh.output.record,
+        patches=rules.extract_with_patches.output.patches,
+        wire=rules.extract_with_patches.output.wire,
+        record_extract=rules.extract_with_patches.output.record,
+        recon=rules.evaluate.output.recon,
+        metrics=rules.evaluate.output.metrics,
     output:
         png=report(
             "results/figures/panel/{method}/{model}.png",
@@ -46,21 +47,22 @@ rule figure_panel:
             labels={"model": "{model}", "method": "{method}"},
         ),
     params:
-        label=lambda w: config["methods"][w.method].get("label", w.method),
+        job="figure_panel",
+        label=lambda w: LABELS[w.method],
     log:
         "results/logs/figures/panel/{method}/{model}.log",
     benchmark:
         "results/benchmarks/figures/panel/{method}/{model}.tsv"
     script:
-        "../scripts/figure.py"
+        JOB_SCRIPT
 
 
 rule figure_methods:
     input:
-        mesh="results/meshes/{model}.ply",
-        record_mesh="results/meshes/{model}.record.json",
-        wire=expand("results/wireframes/{method}/{{model}}.wire.json", method=METHODS),
-        metrics=expand("results/metrics/{method}/{{model}}.json", method=METHODS),
+        mesh=rules.mesh.output.mesh,
+        record_mesh=rules.mesh.output.record,
+        wire=expand(rules.extract.output.wire, method=METHODS, allow_missing=True),
+        metrics=expand(rules.evaluate.output.metrics, method=METHODS, allow_missing=True),
     output:
         png=report(
             "results/figures/methods/{model}.png",
@@ -70,6 +72,7 @@ rule figure_methods:
             labels={"model": "{model}"},
         ),
     params:
+        job="figure_methods",
         methods=METHODS,
         labels=LABELS,
     log:
@@ -77,7 +80,7 @@ rule figure_methods:
     benchmark:
         "results/benchmarks/figures/methods/{model}.tsv"
     script:
-        "../scripts/figure.py"
+        JOB_SCRIPT
 
 
 localrules:
@@ -86,7 +89,7 @@ localrules:
 
 rule figure_bars:
     input:
-        summary="results/metrics/summary.csv",
+        summary=rules.collect_metrics.output.summary,
     output:
         png=report(
             "results/figures/table2_bars.png",
@@ -95,6 +98,7 @@ rule figure_bars:
             subcategory="Table 2 as bars",
         ),
     params:
+        job="figure_bars",
         methods=METHODS,
         labels=LABELS,
     log:
@@ -102,4 +106,4 @@ rule figure_bars:
     benchmark:
         "results/benchmarks/figures/table2_bars.tsv"
     script:
-        "../scripts/figure.py"
+        JOB_SCRIPT

@@ -1,10 +1,10 @@
-# Mesh stage: build (stand-ins, CAD) or load (mesh files), validate, normalise (bbox diagonal 1),
+# Mesh job: build (stand-ins, CAD) or load (mesh files), validate, normalise (bbox diagonal 1),
 # ground truth from the B-rep when the source is CAD, and a preview picture.
 
 
 rule mesh:
     input:
-        source=lambda w: stages.source_inputs(MODELS[w.model]),
+        source=lambda w: cfg.source_inputs(MODELS[w.model]),
     output:
         mesh="results/meshes/{model}.ply",
         gt="results/meshes/{model}.gt.json",
@@ -16,12 +16,13 @@ rule mesh:
         ),
         record="results/meshes/{model}.record.json",
     params:
+        job="mesh",
         spec=lambda w: MODELS[w.model],
     resources:
-        runtime=int(config["timeouts"]["mesh"] // 60 + 1),
+        runtime=runtime("mesh"),
     log:
         "results/logs/mesh/{model}.log",
     benchmark:
         "results/benchmarks/mesh/{model}.tsv"
     script:
-        "../scripts/mesh.py"
+        JOB_SCRIPT

@@ -7,17 +7,17 @@ localrules:
 
 rule collect_metrics:
     input:
-        metrics=expand("results/metrics/{method}/{model}.json", method=METHODS, model=MODELS),
+        metrics=expand(rules.evaluate.output.metrics, method=METHODS, model=MODELS),
         # same order: the extraction records (Table 3 holds their numbers even when the
         # evaluation failed)
-        extract_records=expand(
-            "results/wireframes/{method}/{model}.record.json", method=METHODS, model=MODELS
-        ),
+        extract_records=expand(rules.extract.output.record, method=METHODS, model=MODELS),
     output:
         summary="results/metrics/summary.csv",
+    params:
+        job="collect",
     log:
         "results/logs/collect_metrics.log",
     benchmark:
         "results/benchmarks/collect_metrics.tsv"
     script:
-        "../scripts/collect.py"
+        JOB_SCRIPT

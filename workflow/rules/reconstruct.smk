@@ -5,22 +5,24 @@
 
 rule evaluate:
     input:
-        mesh="results/meshes/{model}.ply",
-        gt="results/meshes/{model}.gt.json",
-        record_mesh="results/meshes/{model}.record.json",
-        wire="results/wireframes/{method}/{model}.wire.json",
-        record_extract="results/wireframes/{method}/{model}.record.json",
+        mesh=rules.mesh.output.mesh,
+        gt=rules.mesh.output.gt,
+        record_mesh=rules.mesh.output.record,
+        wire=rules.extract.output.wire,
+        obj=rules.extract.output.obj,
+        record_extract=rules.extract.output.record,
     output:
         metrics="results/metrics/{method}/{model}.json",
         recon="results/recon/{method}/{model}.ply",
     params:
-        evaluate=stages.evaluate_params(config),
+        job="evaluate",
+        evaluate=cfg.evaluate_params(config),
     threads: 2  # the two Hausdorff directions are measured in parallel
     resources:
-        runtime=int(config["timeouts"]["evaluate"] // 60 + 1),
+        runtime=runtime("evaluate"),
     log:
         "results/logs/evaluate/{method}/{model}.log",
     benchmark:
         "results/benchmarks/evaluate/{method}/{model}.tsv"
     script:
-        "../scripts/evaluate.py"
+        JOB_SCRIPT

@@ -8,20 +8,22 @@ localrules:
 
 rule tables:
     input:
-        summary="results/metrics/summary.csv",
+        summary=rules.collect_metrics.output.summary,
     output:
         **table_outputs(),
     params:
+        job="tables",
         methods=METHODS,
         patch_methods=PATCH_METHODS,
-        taus=config["metrics"]["gt_taus"],
-        sharp_ratio_threshold=config["reconstruction"]["sharp_ratio_threshold"],
+        taus=SETTINGS["metrics"]["gt_taus"],
+        sharp_ratio_threshold=SETTINGS["reconstruction"]["sharp_ratio_threshold"],
         labels=LABELS,
         meshsets=config["meshsets"],
         models=list(MODELS),
+        standins=[m for m, spec in MODELS.items() if spec.get("set") == "standins"],
     log:
         "results/logs/tables.log",
     benchmark:
         "results/benchmarks/tables.tsv"
     script:
-        "../scripts/tables.py"
+        JOB_SCRIPT

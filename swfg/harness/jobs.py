@@ -1,0 +1,180 @@
+"""The workflow's jobs: one function per kind of job, and :data:`JOBS`, the explicit table the
+rules name (``params: job=...``).
+
+Each function takes a job description (:func:`swfg.harness.isolation.job_from_snakemake`: named
+``input``/``output`` paths, ``params``, ``wildcards``) and writes every declared output
+atomically. No algorithm lives here.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+from ..io import atomic_write, read_json, write_json
+from . import records
+
+GT_NONE = "swfg-groundtruth/none"
+
+
+def _say(msg: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def _load_normalised(path):
+    """The workflow's mesh PLY (already validated and normalised by the mesh job)."""
+    from ..mesh import load_mesh
+
+    V, F, _ = load_mesh(path, repair=False)
+    return V, F
+
+
+def mesh(job: dict) -> None:
+    """Build/load, validate and normalise one model; mesh PLY, ground truth, preview, record."""
+    from .. import datasets
+    from ..wireframe import mesh_info
+
+    out, spec = job["output"], job["params"]["spec"]
+    _say(f"building {spec.get('name')} from {spec.get('set')}:{spec.get('source')}")
+    gt_path = Path(out["gt"])
+    gt_path.unlink(missing_ok=True)  # so a stale file cannot pass for this build's ground truth
+    t0 = time.perf_counter()
+    report = datasets.build(spec, out["mesh"], gt_out=out["gt"], preview_out=out["preview"])
+    elapsed = time.perf_counter() - t0
+    has_gt = gt_path.exists()
+    if not has_gt:
+        write_json(gt_path, {"format": GT_NONE,
+                             "reason": "source is a triangle mesh: no B-rep curves to compare"})
+    V, F = _load_normalised(out["mesh"])
+    records.write(out["record"], records.make(
+        records.OK, "mesh", job["wildcards"], spec=spec, mesh=mesh_info(V, F), has_gt=has_gt,
+        build_s=elapsed, report=report))
+
+
+def extract(job: dict) -> None:
+    """Run one method on one mesh (:func:`swfg.methods.run`); wireframe JSON + OBJ (+ patches)
+    as one set, and a record with the extraction's own timing (wall, CPU, CPU %, peak RSS)."""
+    from .. import methods
+
+    out, p = job["output"], job["params"]["method"]
+    method, model = job["wildcards"]["method"], job["wildcards"]["model"]
+    V, F = _load_normalised(job["input"]["mesh"])
+    _say(f"{method} on {model}: {len(F)} triangles, params {p['params']}")
+    ext = methods.run(p["entry"], V, F, p["params"], method=method,
+                      sharp_angle_deg=p["sharp_angle_deg"], say=_say)
+    wf = ext.wireframe
+    methods.write_outputs(ext, V, out["wire"], out["obj"], out.get("patches"))
+    timing = wf.timing["measured"]
+    _say(f"{len(wf.curves)} curves, {timing['wall_s']:.3f} s wall, {timing['peak_rss_mb']:.0f} MB")
+    records.write(out["record"], records.make(
+        records.OK, "extract", job["wildcards"], n_faces=int(len(F)), n_patches=ext.n_patches,
+        n_proxies=ext.n_proxies,
+        search_curve=[[n, v] for n, v in (ext.search_curve or [])],
+        timing=timing, stages=wf.timing.get("stages", {}),
+        stats={k: v for k, v in wf.stats.items() if k not in ("open_endpoints", "search_curve")}))
+
+
+def evaluate(job: dict) -> None:
+    """Reconstruct a surface from the wireframe and measure it against the mesh
+    (:func:`swfg.evaluate.evaluate`); metrics JSON + reconstruction PLY."""
+    from .. import groundtruth, methods
+    from .. import wireframe as wfm
+    from ..evaluate import evaluate as run_evaluate
+    from ..io import write_mesh
+
+    inp, out, p = job["input"], job["output"], job["params"]
+    method, model = job["wildcards"]["method"], job["wildcards"]["model"]
+    mesh_rec = records.require_ok(inp["record_mesh"], "mesh")
+    ext_rec = records.require_ok(inp["record_extract"], "extract")
+    methods.check_outputs(inp["wire"], inp.get("obj"))
+    V, F = _load_normalised(inp["mesh"])
+    wf = wfm.read(inp["wire"])
+    gt = None
+    if read_json(inp["gt"]).get("format") != GT_NONE:
+        gt = groundtruth.read(inp["gt"])
+    _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
+    # the two distance directions run in parallel when the rule grants two threads
+    res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)), **p["evaluate"]))
+    recon = res.pop("reconstruction", None)
+    status = res.pop("status", records.OK)
+    if recon is not None and getattr(recon, "status", "ok") == "ok" and recon.V is not None:
+        write_mesh(out["recon"], recon.V, recon.F)
+    else:
+        atomic_write(out["recon"], b"")  # N.A.: nothing to write; the record says why
+        if status == records.OK:
+            status = records.NA
+    res["reason"] = res.get("reason") or ""
+    records.write(out["metrics"], records.make(
+        status, "evaluate", job["wildcards"], set=mesh_rec.get("spec", {}).get("set"),
+        n_faces=int(len(F)), n_patches=ext_rec.get("n_patches"), n_proxies=ext_rec.get("n_proxies"),
+        extraction=ext_rec.get("timing"), wireframe=ext_rec.get("stats"), **res))
+
+
+def collect(job: dict) -> None:
+    """All metrics records → one long table (``results/metrics/summary.csv``)."""
+    from ..tables import collect_metrics
+
+    df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"])
+    atomic_write(job["output"]["summary"], df.to_csv(index=False))
+
+
+def tables(job: dict) -> None:
+    from ..tables import write_all
+
+    write_all(job["input"]["summary"], job["output"], job["params"])
+
+
+def figure_search(job: dict) -> None:
+    from ..figures import search_curve_figure
+
+    search_curve_figure(job["input"]["record_extract"], job["output"]["png"],
+                        job["wildcards"]["model"], job["params"].get("paper_n"))
+
+
+def figure_panel(job: dict) -> None:
+    from ..figures import panel_figure
+
+    i = job["input"]
+    panel_figure(i["mesh"], i["patches"], i["wire"], i["recon"], i["metrics"],
+                 job["output"]["png"], job["wildcards"]["model"], job["wildcards"]["method"],
+                 label=job["params"].get("label"))
+
+
+def figure_methods(job: dict) -> None:
+    from ..figures import methods_figure
+
+    i = job["input"]
+    methods_figure(i["mesh"], dict(zip(job["params"]["methods"], i["wire"])),
+                   dict(zip(job["params"]["methods"], i["metrics"])),
+                   job["output"]["png"], job["wildcards"]["model"], job["params"].get("labels"))
+
+
+def figure_bars(job: dict) -> None:
+    from ..figures import distance_bars
+
+    distance_bars(job["input"]["summary"], job["output"]["png"], job["params"]["methods"],
+                  job["params"].get("labels"))
+
+
+class Job(NamedTuple):
+    """One row of :data:`JOBS`: the function; ``isolated`` (per-model: a failure becomes N.A.
+    records) or not (an aggregate: a failure stops the run); the ``timeouts:`` config key of its
+    wall-clock limit; the inputs holding upstream status records (a failed one is passed on)."""
+
+    run: Callable[[dict], None]
+    isolated: bool = True
+    timeout: str | None = None
+    upstream: tuple = ()
+
+
+JOBS = {
+    "mesh": Job(mesh, timeout="mesh"),
+    "extract": Job(extract, timeout="extract", upstream=("record_mesh",)),
+    "evaluate": Job(evaluate, timeout="evaluate", upstream=("record_mesh", "record_extract")),
+    "collect": Job(collect, isolated=False),
+    "tables": Job(tables, isolated=False),
+    "figure_search": Job(figure_search, timeout="figures", upstream=("record_extract",)),
+    "figure_panel": Job(figure_panel, timeout="figures", upstream=("record_mesh", "record_extract")),
+    "figure_methods": Job(figure_methods, timeout="figures", upstream=("record_mesh",)),
+    "figure_bars": Job(figure_bars, isolated=False),
+}

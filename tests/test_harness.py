@@ -1,0 +1,209 @@
+"""The workflow's job wrapper (swfg.harness.isolation) and the child process it uses
+(swfg.process): every way a job can fail becomes a failed record; aggregates fail loudly with
+their traceback in their log; signals and dead parents stop the child at once."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from swfg import process
+from swfg.harness import isolation, records
+from swfg.harness.jobs import JOBS, Job
+from swfg.io import read_json, write_json
+
+HERE = Path(__file__).resolve().parent
+
+
+# job functions the child interpreter imports as "test_harness:<name>"
+def ok_job(job):
+    write_json(job["output"]["record"], {"status": "ok", "x": 1})
+    Path(job["output"]["blob"]).write_bytes(b"data")
+
+
+def raising_job(job):
+    raise ValueError("mesh.obj: 3 vertices have non-finite coordinates")
+
+
+def sleeping_job(job):
+    time.sleep(60)
+
+
+def crashing_job(job):
+    os.kill(os.getpid(), 9)  # as an out-of-memory kill or a segfault in compiled code would
+
+
+def lazy_job(job):
+    pass  # "succeeds" without writing its outputs
+
+
+@pytest.fixture
+def job(tmp_path, monkeypatch):
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]))
+
+    def make(name, timeout_s=None, inputs=None):
+        return {"job": name, "rule": "r", "wildcards": {"model": "m1"},
+                "input": inputs or {}, "threads": 1, "timeout_s": timeout_s,
+                "output": {"record": str(tmp_path / "out" / "m1.json"),
+                           "blob": str(tmp_path / "out" / "m1.ply"),
+                           "png": str(tmp_path / "out" / "m1.png")},
+                "params": {}, "log": str(tmp_path / "logs" / "m1.log")}
+    return make
+
+
+def spec(fn, **kw):
+    fn.__module__ = "test_harness"  # what the child imports (tests/ is on its PYTHONPATH)
+    return Job(fn, **kw)
+
+
+def test_success_writes_outputs_and_log(job):
+    j = job("ok")
+    j["output"].pop("png")
+    assert isolation.run(j, spec(ok_job)) == 0
+    assert read_json(j["output"]["record"]) == {"status": "ok", "x": 1}
+    assert "done in" in Path(j["log"]).read_text()
+
+
+@pytest.mark.parametrize("fn, timeout, expect", [
+    (raising_job, None, "ValueError: mesh.obj: 3 vertices have non-finite coordinates"),
+    (sleeping_job, 1.0, "timeout"),
+    (crashing_job, None, "signal 9"),
+    (lazy_job, None, "without writing"),
+])
+def test_every_failure_becomes_a_record(job, fn, timeout, expect):
+    j = job("x", timeout_s=timeout)
+    t0 = time.perf_counter()
+    assert isolation.run(j, spec(fn)) == 0  # the workflow goes on
+    assert time.perf_counter() - t0 < 30
+    rec = read_json(j["output"]["record"])
+    assert rec["status"] == "failed" and expect in rec["reason"]
+    assert rec["model"] == "m1" and rec["stage"] == "x"
+    assert Path(j["output"]["blob"]).read_bytes() == b""       # placeholder, never half-written
+    assert Path(j["output"]["png"]).read_bytes()[:4] == b"\x89PNG"  # an N.A. picture
+    assert "FAILED" in Path(j["log"]).read_text()
+
+
+def test_upstream_failure_propagates_without_running(job, tmp_path):
+    up = tmp_path / "up.json"
+    write_json(up, {"status": "failed", "stage": "mesh", "reason": "empty file"})
+    j = job("x", inputs={"record_mesh": str(up)})
+    isolation.run(j, spec(ok_job, upstream=("record_mesh",)))
+    rec = read_json(j["output"]["record"])
+    assert rec["status"] == "failed" and rec["stage"] == "upstream"
+    assert rec["origin"] == "mesh" and rec["reason"] == "mesh failed: empty file"
+    # and one more hop keeps the origin and the reason unchanged
+    j2 = job("y", inputs={"record_x": j["output"]["record"]})
+    j2["output"] = {"record": str(tmp_path / "out2.json")}
+    isolation.run(j2, spec(ok_job, upstream=("record_x",)))
+    rec2 = read_json(j2["output"]["record"])
+    assert rec2["origin"] == "mesh" and rec2["reason"] == "mesh failed: empty file"
+
+
+def test_ok_upstream_runs(job, tmp_path):
+    up = tmp_path / "up.json"
+    write_json(up, {"status": "ok", "stage": "mesh"})
+    j = job("x", inputs={"record_mesh": str(up)})
+    j["output"].pop("png")
+    isolation.run(j, spec(ok_job, upstream=("record_mesh",)))
+    assert read_json(j["output"]["record"])["status"] == "ok"
+
+
+def test_aggregate_failure_stops_the_run_with_the_traceback_in_its_log(job):
+    j = job("tables")
+    with pytest.raises(SystemExit, match=f"job tables failed: ValueError.*traceback in {j['log']}"):
+        isolation.run(j, spec(raising_job, isolated=False))
+    log = Path(j["log"]).read_text()
+    assert "Traceback (most recent call last)" in log and "non-finite coordinates" in log
+    assert not Path(j["output"]["record"]).exists()  # no failure record: it is not a model's N.A.
+
+
+def test_jobs_table_names_library_functions():
+    from swfg.harness import jobs
+
+    assert JOBS["extract"].run is jobs.extract and JOBS["extract"].isolated
+    assert not JOBS["tables"].isolated and JOBS["evaluate"].upstream == ("record_mesh", "record_extract")
+
+
+def test_failed_outputs_lists_origins_only(tmp_path):
+    r = tmp_path / "results"
+    write_json(r / "meshes" / "a.record.json", {"status": "failed", "stage": "mesh", "reason": "x"})
+    write_json(r / "meshes" / "b.record.json", {"status": "ok"})
+    write_json(r / "wireframes" / "swfg" / "a.record.json", {"status": "failed", "stage": "upstream"})
+    write_json(r / "wireframes" / "swfg" / "b.wire.json", {"status": "failed", "stage": "extract"})
+    write_json(r / "wireframes" / "swfg" / "b.record.json", {"status": "failed", "stage": "extract"})
+    write_json(r / "metrics" / "crest" / "b.json", {"status": "failed", "stage": "evaluate"})
+    got = [Path(p).relative_to(r).as_posix() for p in isolation.failed_outputs(r)]
+    assert got == ["meshes/a.record.json", "metrics/crest/b.json", "wireframes/swfg/b.record.json"]
+
+
+def test_unreadable_record_reads_as_failure(tmp_path):
+    (tmp_path / "r.json").write_text("{not json")
+    rec = records.read(tmp_path / "r.json")
+    assert rec["status"] == "failed" and "unreadable" in rec["reason"]
+
+
+# --------------------------------------------------------------------------------------------
+# signals and orphans (swfg.process)
+
+BUSY = "import time\nwhile True: pass\n"  # a busy loop: like compiled code, no signal checks needed
+
+
+def _children_of(pid):
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True, text=True).stdout
+    return [int(x) for x in out.split()]
+
+
+def test_sigint_kills_the_child_group_promptly(tmp_path):
+    """A parent running a busy child gets SIGINT: it exits 130 within a few seconds and leaves
+    no process of the child's group alive."""
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import sys\nfrom swfg import process\n"
+        f"try:\n    process.run([sys.executable, '-c', {BUSY!r}])\n"
+        "except process.Interrupted:\n    print('interrupted', flush=True); sys.exit(130)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    time.sleep(2.0)
+    kids = _children_of(parent.pid)
+    assert kids, "the child did not start"
+    t0 = time.perf_counter()
+    parent.send_signal(signal.SIGINT)
+    out, _ = parent.communicate(timeout=10)
+    assert time.perf_counter() - t0 < 5
+    assert parent.returncode == 130 and out.strip() == "interrupted"
+    time.sleep(0.2)
+    assert not any(process.alive(k) for k in kids)
+
+
+def test_child_dies_with_a_killed_parent(tmp_path):
+    """SIGKILL of the parent (no handler can run) still takes the child along (PDEATHSIG)."""
+    pid_file = tmp_path / "child.pid"
+    child = f"import os\nopen({str(pid_file)!r}, 'w').write(str(os.getpid()))\n" + BUSY
+    script = tmp_path / "parent.py"
+    script.write_text(f"import sys\nfrom swfg import process\nprocess.run([sys.executable, '-c', {child!r}])\n")
+    parent = subprocess.Popen([sys.executable, str(script)])
+    for _ in range(100):
+        if pid_file.exists() and pid_file.read_text():
+            break
+        time.sleep(0.1)
+    kid = int(pid_file.read_text())
+    parent.kill()
+    parent.wait()
+    for _ in range(50):
+        if not process.alive(kid):
+            break
+        time.sleep(0.1)
+    assert not process.alive(kid)
+
+
+def test_watched_process_gone_stops_the_child():
+    watched = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(1)"])
+    t0 = time.perf_counter()
+    with pytest.raises(process.Interrupted, match="is gone"):
+        process.run([sys.executable, "-c", BUSY], watch_pid=watched.pid)
+    watched.wait()
+    assert time.perf_counter() - t0 < 5
