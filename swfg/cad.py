@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .mesh import MeshError
+from .errors import MeshError, check_input_file
 
 
 @dataclass
@@ -176,11 +176,7 @@ def mesh_cad(path: str | os.PathLike, n_triangles: int = 50_000, tol: float = 0.
     -------
     CadMesh
     """
-    path = Path(path)
-    if not path.is_file():
-        raise MeshError(path, "no such file")
-    if path.stat().st_size == 0:
-        raise MeshError(path, "empty file")
+    path = check_input_file(path)
     with gmsh_session(path.stem) as gmsh:
         import_cad(gmsh, path)
         return mesh_current_model(gmsh, n_triangles, name=str(path), tol=tol)

@@ -16,17 +16,13 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from . import graph
+from .errors import MeshError, check_input_file
+
+__all__ = ["MeshError", "load_mesh", "validate", "normalize", "mesh_sha256", "Topology",
+           "MESH_SUFFIXES", "CAD_SUFFIXES"]
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
 CAD_SUFFIXES = (".step", ".stp", ".brep", ".brp", ".iges", ".igs")
-
-
-class MeshError(ValueError):
-    """Bad input mesh; the message names the file and the defect."""
-
-    def __init__(self, name, defect: str):
-        self.name, self.defect = str(name), defect
-        super().__init__(f"{name}: {defect}")
 
 
 # --------------------------------------------------------------------------------------------
@@ -57,10 +53,8 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
     MeshError
         unreadable, empty or malformed file, or any fatal defect found by :func:`validate`.
     """
-    path = Path(path)
+    path = check_input_file(path)
     name = str(path)
-    if not path.is_file():
-        raise MeshError(name, "no such file")
     suffix = path.suffix.lower()
     if suffix in CAD_SUFFIXES:
         from .cad import mesh_cad

@@ -261,3 +261,9 @@ def test_winding_made_consistent_and_outward():
     assert rep["winding_consistent"] and rep["flipped_faces"] == len(F[::3])
     assert Topology(V, F3).winding_consistent
     assert np.isclose(trimesh.Trimesh(V, F3, process=False).volume, 1.0)
+
+
+def test_mesherror_importable_from_mesh_and_errors():
+    from swfg import errors, mesh
+
+    assert mesh.MeshError is errors.MeshError and issubclass(errors.MeshError, ValueError)
