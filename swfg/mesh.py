@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 from functools import cached_property
 from pathlib import Path
 
@@ -32,7 +33,9 @@ CAD_SUFFIXES = (".step", ".stp", ".brep", ".brp", ".iges", ".igs")
 def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: bool = True):
     """Read a triangle mesh or mesh a CAD file, then :func:`validate` it.
 
-    OBJ/PLY/STL/OFF are read with trimesh (polygons are triangulated); STEP/STP/BREP/IGES are
+    OBJ/PLY/STL/OFF are read with trimesh (polygons are fanned into triangles and counted as
+    ``polygons_triangulated``, faces of 1-2 vertices dropped and counted as
+    ``short_faces_dropped``); STEP/STP/BREP/IGES are
     meshed by gmsh's OpenCASCADE kernel to about ``n_triangles`` triangles (see
     :func:`swfg.cad.mesh_cad`).
 
@@ -51,7 +54,8 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
     Raises
     ------
     MeshError
-        unreadable, empty or malformed file, or any fatal defect found by :func:`validate`.
+        missing file or a directory, empty, truncated, unreadable or malformed file (the message
+        starts with the file name and says which), or any fatal defect found by :func:`validate`.
     """
     path = check_input_file(path)
     name = str(path)
@@ -60,27 +64,127 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
         from .cad import mesh_cad
 
         V, F = mesh_cad(path, n_triangles).mesh
+        counts = {}
     elif suffix in MESH_SUFFIXES:
-        V, F = _read_trimesh(path)
+        V, F, counts = _read_trimesh(path)
     else:
         raise MeshError(name, f"unsupported file type {suffix!r} "
                               f"(expected one of {', '.join(MESH_SUFFIXES + CAD_SUFFIXES)})")
-    return validate(V, F, name, repair=repair)
+    V, F, report = validate(V, F, name, repair=repair)
+    report.update(counts)  # the file's polygons, which reach validate as triangles already
+    return V, F, report
 
 
 def _read_trimesh(path: Path):
+    """Read an OBJ/PLY/STL/OFF file with trimesh.
+
+    trimesh fans polygons into triangles and drops faces of fewer than three vertices without a
+    word, and returns an empty scene for a file it cannot parse; here both are counted or named.
+
+    Returns
+    -------
+    V : (n, 3) float64
+    F : (m, 3) int64
+    counts : dict ``polygons_triangulated`` (faces of more than 3 vertices, fanned),
+        ``short_faces_dropped`` (faces of 1 or 2 vertices)
+
+    Raises
+    ------
+    MeshError
+        unreadable or truncated file, or a file without any triangle.
+    """
     import trimesh
 
-    name = str(path)
-    if path.stat().st_size == 0:
-        raise MeshError(name, "empty file")
+    name, fmt = str(path), path.suffix[1:].upper()
     try:
-        loaded = trimesh.load(path, force="mesh", process=False, maintain_order=True)
+        loaded = trimesh.load(path, process=False, maintain_order=True)
+        if isinstance(loaded, trimesh.Scene) and loaded.geometry:
+            loaded = loaded.to_mesh()
+        sizes = _face_sizes(path)
     except Exception as exc:  # trimesh raises many types for garbage input
-        raise MeshError(name, f"unreadable mesh file ({type(exc).__name__}: {exc})") from None
+        raise MeshError(name, f"unreadable {fmt} file ({type(exc).__name__}: {exc})") from None
     V = np.asarray(getattr(loaded, "vertices", np.empty((0, 3))), dtype=np.float64)
     F = np.asarray(getattr(loaded, "faces", np.empty((0, 3))), dtype=np.int64)
-    return V, F
+    counts = {"polygons_triangulated": int((sizes > 3).sum()), "short_faces_dropped": int((sizes < 3).sum())}
+    if V.size == 0 and F.size == 0:
+        if path.suffix.lower() == ".stl":
+            raise MeshError(name, _stl_defect(path.read_bytes()))
+        raise MeshError(name, f"unreadable {fmt} file: "
+                              + (f"{len(sizes)} faces but no vertices" if len(sizes) else "no vertices or faces found"))
+    if F.size == 0 and counts["short_faces_dropped"]:
+        raise MeshError(name, f"{len(V)} vertices but no triangles ({counts['short_faces_dropped']} faces "
+                              f"of fewer than 3 vertices)")
+    return V, F, counts
+
+
+def _face_sizes(path: Path) -> np.ndarray:
+    """(k,) int64 number of vertices of each face as the file writes it (empty for STL: all
+    triangles). Only for counting what trimesh's readers triangulate or drop."""
+    suffix = path.suffix.lower()
+    if suffix == ".obj":
+        # face lines "f v1 v2/vt2 v3//vn3 ...", a trailing comment aside
+        lines = re.findall(rb"(?m)^[ \t]*f[ \t]+([^\r\n#]*)", path.read_bytes())
+        return np.array([len(x.split()) for x in lines], dtype=np.int64)
+    if suffix == ".off":
+        # as trimesh.exchange.off: comment-free lines after the (C)OFF keyword; counts, vertices, faces
+        from trimesh.util import comment_strip, decode_text
+
+        raw = re.split("(?:C?OFF)", comment_strip(decode_text(path.read_bytes())).strip(), maxsplit=1)[-1]
+        lines = [ln.split() for ln in raw.splitlines() if ln.strip()]
+        nv, nf = int(lines[0][0]), int(lines[0][1])
+        return np.array([int(ln[0]) for ln in lines[1 + nv:1 + nv + nf]], dtype=np.int64)
+    if suffix == ".ply":
+        # the face element's list lengths, from trimesh's own PLY parser (ASCII and binary)
+        from trimesh.exchange import ply
+
+        with open(path, "rb") as fh:
+            elements, is_ascii, _ = ply._parse_header(fh)
+            (ply._ply_ascii if is_ascii else ply._ply_binary)(elements, fh)
+        data = elements.get("face", {}).get("data")
+        if data is None or len(data) == 0:
+            return np.empty(0, dtype=np.int64)
+        keys = data.dtype.names if isinstance(data, np.ndarray) else list(data)
+        key = next((k for k in ("vertex_indices", "vertex_index") if k in keys), keys[0])
+        if isinstance(data, np.ndarray):  # binary, one list size: structured (count, indices)
+            return np.asarray(data[key]["f0"], dtype=np.int64)
+        lists = data[key]
+        if lists.dtype == object:  # ragged: several polygon sizes
+            return np.array([len(x) for x in lists], dtype=np.int64)
+        return np.full(len(lists), lists.shape[1] if lists.ndim == 2 else 1, dtype=np.int64)
+    return np.empty(0, dtype=np.int64)
+
+
+# one binary STL triangle record: normal, three vertices, attribute (50 bytes)
+_STL_RECORD = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
+
+
+def _stl_defect(data: bytes) -> str:
+    """Why trimesh read no triangle from an STL file: the defect for the message.
+
+    A binary STL whose length falls short of its header's triangle count is called truncated when
+    its complete records look like STL data (finite coordinates, unit or zero normals) or, cut
+    inside the first record, when the count is plausible; else the file is not STL at all."""
+    head = data.lstrip()[:5].lower()
+    if head == b"solid" and b"\0" not in data[:1024]:
+        if b"endsolid" not in data.lower():
+            return "truncated ASCII STL (no 'endsolid' line)"
+        return "unreadable ASCII STL: no complete 'facet ... vertex x y z ... endfacet' found"
+    n = len(data)
+    if n < 84:
+        return f"truncated binary STL: {n} bytes, shorter than the 84-byte header"
+    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
+    expected = 84 + _STL_RECORD.itemsize * count
+    if count == 0:
+        return "binary STL without triangles (its header declares 0)"
+    rec = np.frombuffer(data, _STL_RECORD, min(count, (n - 84) // _STL_RECORD.itemsize), 84)
+    with np.errstate(over="ignore", invalid="ignore"):
+        plausible = bool(
+            np.isfinite(rec["vertices"]).all() and (np.abs(rec["vertices"]) < 1e20).all()
+            and (np.linalg.norm(rec["normal"], axis=1) <= 1.01).all()) if len(rec) else count < 2**24
+    sizes = f"header declares {count} triangles ({expected} bytes), file has {n} bytes"
+    if n < expected and plausible:
+        return f"truncated binary STL: {sizes}"
+    return f"unreadable STL file: not ASCII STL, and as binary STL its {sizes}"
 
 
 # --------------------------------------------------------------------------------------------
@@ -90,9 +194,12 @@ def _read_trimesh(path: Path):
 def validate(V, F, name="<mesh>", *, repair: bool = True):
     """Check a mesh and repair the harmless defects.
 
-    Fatal (raise :class:`MeshError` naming ``name`` and the defect): no vertices or faces, faces not
-    of shape ``(m, 3)``, non-finite coordinates, indices out of range, non-manifold edges (an edge
-    shared by more than two faces).
+    Fatal (raise :class:`MeshError` naming ``name`` and the defect): no vertices or no faces, faces
+    of fewer than 3 vertices, non-finite coordinates, indices out of range, non-manifold edges (an
+    edge shared by more than two faces).
+
+    Always done and counted: polygons (``F`` of shape ``(m, k > 3)``) fanned into triangles
+    (``polygons_triangulated``).
 
     Repaired and counted (when ``repair``): duplicate vertices (exactly equal coordinates) merged
     (unless merging would glue touching parts along non-manifold edges: then they are kept apart
@@ -105,14 +212,15 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
     Parameters
     ----------
     V : (n, 3) array_like of float
-    F : (m, 3) array_like of int
+    F : (m, 3) or (m, k) array_like of int, triangles or polygons of ``k`` vertices
     name : str, used in messages (normally the file path)
 
     Returns
     -------
     V : (n', 3) float64
     F : (m', 3) int64
-    report : dict with the repair counts and ``n_boundary_loops``, ``n_components``,
+    report : dict with the repair counts (``polygons_triangulated``, ``short_faces_dropped`` [0
+        here; files only]) and ``n_boundary_loops``, ``n_components``,
         ``watertight``, ``winding_consistent``.
     """
     try:
@@ -122,18 +230,18 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
         raise MeshError(name, f"arrays are not numeric ({exc})") from None
     if V.ndim != 2 or V.shape[1] != 3:
         if V.size == 0:
-            raise MeshError(name, "empty mesh (no vertices)")
-        raise MeshError(name, f"vertices must have shape (n, 3), got {V.shape}")
-    if F.size == 0:
-        raise MeshError(name, "empty mesh (no faces)" if len(V) else "empty mesh (no vertices)")
-    if F.ndim != 2 or F.shape[1] != 3:
-        raise MeshError(name, f"faces must be triangles of shape (m, 3), got {F.shape}")
+            V = np.empty((0, 3))
+        else:
+            raise MeshError(name, f"vertices must have shape (n, 3), got {V.shape}")
+    if len(V) == 0 or F.size == 0:
+        raise MeshError(name, "empty mesh (no vertices or faces)" if len(V) == F.size == 0 else
+                        f"{len(V)} vertices but no faces" if len(V) else f"{len(F)} faces but no vertices")
+    if F.ndim != 2 or F.shape[1] < 3:
+        raise MeshError(name, f"faces must be triangles (m, 3) or polygons (m, k > 3), got shape {F.shape}")
     if not np.issubdtype(F.dtype, np.integer):
         if not np.all(np.isfinite(F)) or np.any(F != np.round(F)):
             raise MeshError(name, "face indices are not integers")
     F = F.astype(np.int64)
-    if len(V) == 0:
-        raise MeshError(name, "empty mesh (no vertices)")
     bad = ~np.isfinite(V).all(axis=1)
     if bad.any():
         raise MeshError(name, f"{int(bad.sum())} vertices have non-finite (NaN/inf) coordinates, "
@@ -143,8 +251,17 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
         i = int(np.flatnonzero(out.any(axis=1))[0])
         raise MeshError(name, f"{int(out.any(axis=1).sum())} faces index vertices out of range "
                               f"[0, {len(V)}), first face {i}: {F[i].tolist()}")
-    report = {"n_vertices_in": int(len(V)), "n_faces_in": int(len(F)),
-              "merged_vertices": 0, "degenerate_faces": 0, "duplicate_faces": 0,
+    n_faces_in = n_polygons = len(F)
+    if F.shape[1] > 3:
+        # polygons: fanned into triangles, as trimesh's readers do with polygons in files
+        from trimesh.geometry import triangulate_quads
+
+        F = triangulate_quads(F).reshape(-1, 3)
+    else:
+        n_polygons = 0
+    report = {"n_vertices_in": int(len(V)), "n_faces_in": int(n_faces_in),
+              "polygons_triangulated": int(n_polygons),
+              "short_faces_dropped": 0, "merged_vertices": 0, "degenerate_faces": 0, "duplicate_faces": 0,
               "unreferenced_vertices": 0, "coincident_vertices_kept": 0, "flipped_faces": 0}
     if repair:
         V0, F0 = V, F

@@ -23,8 +23,10 @@ def box(subdiv=0):
 def test_empty_mesh_is_an_error():
     with pytest.raises(MeshError, match="m.obj: empty mesh"):
         validate(np.empty((0, 3)), np.empty((0, 3), int), "m.obj")
-    with pytest.raises(MeshError, match="no faces"):
+    with pytest.raises(MeshError, match="m.obj: 3 vertices but no faces"):
         validate(np.eye(3), np.empty((0, 3), int), "m.obj")
+    with pytest.raises(MeshError, match="m.obj: 1 faces but no vertices"):
+        validate(np.empty((0, 3)), [[0, 1, 2]], "m.obj")
 
 
 def test_nan_coordinates_named():
@@ -56,8 +58,8 @@ def test_non_manifold_edge_is_fatal():
 def test_wrong_shapes():
     with pytest.raises(MeshError, match=r"shape \(n, 3\)"):
         validate(np.zeros((4, 2)), np.array([[0, 1, 2]]), "a")
-    with pytest.raises(MeshError, match="triangles"):
-        validate(np.zeros((4, 3)), np.array([[0, 1, 2, 3]]), "a")
+    with pytest.raises(MeshError, match=r"a: faces must be triangles .* got shape \(1, 2\)"):
+        validate(np.eye(3), np.array([[0, 1]]), "a")
     with pytest.raises(MeshError, match="not integers"):
         validate(np.eye(3), np.array([[0, 1, 1.5]]), "a")
 
@@ -120,7 +122,7 @@ def test_arbitrary_arrays_validate_or_raise_mesherror(V, F):
     (b"v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n", None),          # truncated vertex line
     (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", None),         # index beyond the vertices
     (b"v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "non-finite"),
-    (b"v 0 0 0\nv 1 0 0\n", "empty mesh"),                     # no faces
+    (b"v 0 0 0\nv 1 0 0\n", "2 vertices but no faces"),
 ])
 def test_bad_obj_files(tmp_path, content, defect):
     p = tmp_path / "bad.obj"
@@ -154,6 +156,105 @@ def test_missing_and_unsupported_files(tmp_path):
     (tmp_path / "bad.step").write_text("ISO-10303-21;\nthis is not step\n")
     with pytest.raises(MeshError, match="bad.step"):
         load_mesh(tmp_path / "bad.step")
+
+
+def _raises(path, *parts):
+    """load_mesh(path) raises a MeshError that starts with the file name and contains ``parts``."""
+    with pytest.raises(MeshError) as info:
+        load_mesh(path)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}: ") and all(p in msg for p in parts), msg
+    return msg
+
+
+def test_vertices_without_faces_named(tmp_path):
+    p = tmp_path / "points.obj"
+    p.write_text("".join(f"v {i} {i * i} 0\n" for i in range(10)))
+    assert "no vertices" not in _raises(p, "10 vertices but no faces")
+    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2\n")
+    _raises(p, "3 vertices but no triangles (1 faces of fewer than 3 vertices)")
+
+
+@pytest.mark.parametrize("keep", [300, 90, 40])
+def test_truncated_binary_stl_named(tmp_path, keep):
+    blob = trimesh.creation.box().export(file_type="stl")  # binary, 12 triangles: 684 bytes
+    p = tmp_path / "cut.stl"
+    p.write_bytes(blob[:keep])
+    msg = _raises(p, "truncated binary STL", f"{keep} bytes")
+    assert "empty" not in msg
+
+
+def test_truncated_ascii_stl_named(tmp_path):
+    text = trimesh.creation.box().export(file_type="stl_ascii")
+    p = tmp_path / "cut.stl"
+    p.write_text(text[: len(text) // 2])
+    _raises(p, "truncated ASCII STL")
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".obj"])
+def test_garbage_files_unreadable(tmp_path, suffix):
+    p = tmp_path / f"noise{suffix}"
+    p.write_bytes(np.random.default_rng(1).integers(0, 256, 500, dtype=np.uint8).tobytes())
+    assert "empty" not in _raises(p, "unreadable")
+    p.write_text("hello\nthis is not a mesh\n")
+    _raises(p, "unreadable")
+
+
+@pytest.mark.parametrize("name", ["x.obj", "x.step"])
+def test_directory_is_not_a_file(tmp_path, name):
+    (tmp_path / name).mkdir()
+    _raises(tmp_path / name, "is a directory")
+
+
+# ------------------------------------------------------------------ polygons
+
+QUADS = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+PLY_HEAD = ("ply\nformat {fmt} 1.0\nelement vertex 6\nproperty float x\nproperty float y\n"
+            "property float z\nelement face {nf}\nproperty list uchar int vertex_indices\nend_header\n")
+
+
+def _polygon_files(tmp_path):
+    """The same mesh (a quad, a triangle, a 2-vertex face) as OBJ, OFF and ASCII PLY."""
+    faces = [[0, 1, 2, 3], [1, 4, 5], [0, 4]]
+    xyz = [[float(c) for c in ln.split()[1:]] for ln in QUADS.splitlines()]
+    files = {"obj": QUADS + "".join("f " + " ".join(str(i + 1) for i in f) + "\n" for f in faces),
+             "off": "OFF\n6 3 0\n" + "".join(" ".join(map(str, v)) + "\n" for v in xyz)
+                    + "".join(f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces),
+             "ply": PLY_HEAD.format(fmt="ascii", nf=3) + "".join(" ".join(map(str, v)) + "\n" for v in xyz)
+                    + "".join(f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces)}
+    out = []
+    for ext, text in files.items():
+        out.append(tmp_path / f"poly.{ext}")
+        out[-1].write_text(text)
+    return out
+
+
+def test_polygons_triangulated_and_short_faces_counted(tmp_path):
+    for p in _polygon_files(tmp_path):
+        V, F, rep = load_mesh(p)
+        assert len(F) == 3 and rep["polygons_triangulated"] == 1 and rep["short_faces_dropped"] == 1, p.name
+        assert np.isclose(trimesh.Trimesh(V, F).area, 1.5), p.name  # the quad's two triangles + 1/2
+
+
+def test_binary_ply_quads_counted(tmp_path):
+    # trimesh reads binary PLY lists of one length only (mixed sizes are a MeshError)
+    xyz = np.array([[float(c) for c in ln.split()[1:]] for ln in QUADS.splitlines()], "<f4")
+    rows = np.zeros(2, dtype=[("n", "u1"), ("idx", "<i4", 4)])  # packed: uchar count, 4 int indices
+    rows["n"], rows["idx"] = 4, [[0, 1, 2, 3], [1, 4, 5, 2]]
+    p = tmp_path / "quads.ply"
+    p.write_bytes(PLY_HEAD.format(fmt="binary_little_endian", nf=2).encode() + xyz.tobytes() + rows.tobytes())
+    V, F, rep = load_mesh(p)
+    assert len(F) == 4 and rep["polygons_triangulated"] == 2 and rep["short_faces_dropped"] == 0
+    assert np.isclose(trimesh.Trimesh(V, F).area, 2.0)
+
+
+def test_validate_triangulates_polygon_arrays():
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [-1, 0.5, 0]], float)
+    _, F, rep = validate(V, [[0, 1, 2, 3]], "quad")
+    assert len(F) == 2 and rep["polygons_triangulated"] == 1 and rep["n_faces_in"] == 1
+    _, F, rep = validate(V, [[0, 1, 2, 3, 4]], "pentagon")
+    assert len(F) == 3 and rep["polygons_triangulated"] == 1
+    assert validate(*box(), "tri")[2]["polygons_triangulated"] == 0
 
 
 def test_roundtrip_ply(tmp_path):

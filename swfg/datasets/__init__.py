@@ -27,6 +27,9 @@ __all__ = ["STANDINS", "PAPER_TRIANGLES", "list_models", "build", "safe_name", "
 DEFAULT_TRIANGLES = 50_000
 SETS = ("standins", "gmsh-examples", "folder")
 SUBFOLDERS = ("cad", "original")  # Gao et al. 2019 input/cad/, HexMe original/
+# the counts of swfg.mesh.validate / load_mesh reported as a build's "repairs"
+REPAIR_KEYS = ("polygons_triangulated", "short_faces_dropped", "merged_vertices", "degenerate_faces",
+               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces")
 
 
 def safe_name(s: str) -> str:
@@ -187,8 +190,7 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
         V, F, rep = load_mesh(source)
         curves = None
     Vn, T = normalize(V)
-    repairs = {k: rep[k] for k in ("merged_vertices", "degenerate_faces", "duplicate_faces",
-                                   "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces")}
+    repairs = {k: rep[k] for k in REPAIR_KEYS}
     write_mesh(mesh_out, Vn, F)  # float64 PLY: reads back bit-identical, so the hash holds
     report = {"name": name, "set": spec.get("set"), "source": source, "triangles": int(len(F)),
               "target_triangles": n_tri, "vertices": int(len(Vn)), "watertight": rep["watertight"],
