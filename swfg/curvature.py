@@ -187,8 +187,16 @@ def curvature(topo, *, min_points: int = 10, refine_normal: bool = True, normals
     counts = np.diff(R.indptr)
     if (counts == 0).any():
         raise ValueError(f"vertex {int(np.flatnonzero(counts == 0)[0])} has no neighbours")
-    N = np.asarray(topo.vertex_normals if normals is None else normals, dtype=np.float64)
-    N = N / np.maximum(np.linalg.norm(N, axis=1, keepdims=True), 1e-300)
+    N = np.array(topo.vertex_normals if normals is None else normals, dtype=np.float64)
+    norm = np.linalg.norm(N, axis=1)
+    flat = norm < 1e-12
+    if flat.any():
+        # face normals that cancel (the opposite fans of a bowtie vertex) leave no vertex normal
+        # and no frame: take the normal of the vertex's largest face
+        big = topo.vertex_faces[flat].multiply(topo.face_areas[None, :]).tocsr().argmax(axis=1)
+        N[flat] = topo.face_normals[np.asarray(big).ravel()]
+        norm[flat] = np.linalg.norm(N[flat], axis=1)
+    N /= np.maximum(norm, 1e-300)[:, None]
     if refine_normal:
         coef, u, v = _fit_blocked(V, R, N, _LIN_QUAD_CUBIC)
         g = coef[:, :2]  # gradient of h at the origin

@@ -205,9 +205,12 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
     (unless merging would glue touching parts along non-manifold edges: then they are kept apart
     and counted as ``coincident_vertices_kept``),
     faces with a repeated index or zero area dropped, duplicate faces (same vertex set) dropped,
-    unreferenced vertices removed, faces re-wound consistently and outward on closed components
-    (the dihedral sign convention needs it; gmsh meshes some OCC faces, e.g. lofts, against the
-    solid's orientation). Open boundaries and several components are allowed and reported.
+    unreferenced vertices removed, non-manifold vertices (``non_manifold_vertices``: bowties, two or
+    more fans of faces meeting only at the vertex; counted even without ``repair``) split into one
+    vertex per fan (``split_vertices`` copies added), faces re-wound consistently and outward on
+    closed components (the dihedral sign convention needs it; gmsh meshes some OCC faces, e.g.
+    lofts, against the solid's orientation). Open boundaries and several components are allowed
+    and reported.
 
     Parameters
     ----------
@@ -262,7 +265,8 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
     report = {"n_vertices_in": int(len(V)), "n_faces_in": int(n_faces_in),
               "polygons_triangulated": int(n_polygons),
               "short_faces_dropped": 0, "merged_vertices": 0, "degenerate_faces": 0, "duplicate_faces": 0,
-              "unreferenced_vertices": 0, "coincident_vertices_kept": 0, "flipped_faces": 0}
+              "unreferenced_vertices": 0, "coincident_vertices_kept": 0, "non_manifold_vertices": 0,
+              "split_vertices": 0, "flipped_faces": 0}
     if repair:
         V0, F0 = V, F
         V, F, report = _repair(V0, F0, dict(report))
@@ -277,15 +281,21 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
                 V, F, report = V1, F1, rep1
     topo = Topology(V, F)
     counts = topo.edge_face_count
-    if repair and not (counts > 2).any():
-        F, report["flipped_faces"] = _orient(topo)
-        if report["flipped_faces"]:
-            topo = Topology(V, F)
     if (counts > 2).any():
         k = int(np.flatnonzero(counts > 2)[0])
         a, b = topo.edges[k]
         raise MeshError(name, f"{int((counts > 2).sum())} non-manifold edges (shared by more than two "
                               f"faces), first between vertices {a} and {b} ({int(counts[k])} faces)")
+    report["non_manifold_vertices"] = int(len(topo.non_manifold_vertices))
+    if repair and report["non_manifold_vertices"]:
+        # a bowtie: one vertex per fan makes it manifold without moving or dropping anything
+        V, F = _split_fans(topo)
+        report["split_vertices"] = int(len(V) - len(topo.V))
+        topo = Topology(V, F)
+    if repair:
+        F, report["flipped_faces"] = _orient(topo)
+        if report["flipped_faces"]:
+            topo = Topology(V, F)
     report.update(n_vertices=int(len(V)), n_faces=int(len(F)),
                   n_boundary_edges=int((counts == 1).sum()),
                   n_boundary_loops=len(topo.boundary_loops),
@@ -330,6 +340,28 @@ def _repair(V, F, report, merge=True):
         report["unreferenced_vertices"] = int((~used).sum())
         V, F = V[used], remap[F]
     return V, F, report
+
+
+def _split_fans(topo: "Topology"):
+    """Give each fan of a non-manifold vertex its own copy of the vertex.
+
+    The fan holding a vertex's first corner keeps its id; the other fans get new vertices
+    appended in fan order, at the same position.
+
+    Returns
+    -------
+    V : (n + k, 3) float64, F : (m, 3) int64 — k = number of extra fans
+    """
+    n, fan = len(topo.V), topo.corner_fans
+    corners = np.arange(fan.size)
+    first = np.full(fan.max() + 1, fan.size)
+    np.minimum.at(first, fan, corners)  # first corner of each fan
+    vert = topo.F.ravel()[first]  # the vertex of each fan
+    vfirst = np.full(n, fan.size)
+    np.minimum.at(vfirst, topo.F.ravel(), corners)
+    extra = first != vfirst[vert]
+    new_id = np.where(extra, n + np.cumsum(extra) - 1, vert)
+    return np.vstack([topo.V, topo.V[vert[extra]]]), new_id[fan].reshape(-1, 3)
 
 
 def _orient(topo: "Topology"):
@@ -570,6 +602,32 @@ class Topology:
         m = len(self.F)
         return sp.csr_matrix((np.ones(3 * m, dtype=bool), (self.F.ravel(), np.repeat(np.arange(m), 3))),
                              shape=(len(self.V), m))
+
+    @cached_property
+    def corner_fans(self) -> np.ndarray:
+        """(m * 3,) fan label of each face corner (corner ``3 f + i`` is vertex ``F[f, i]`` in face
+        ``f``): corners of one vertex whose faces are joined across that vertex's edges share a
+        label. Manifold edges assumed (as from :func:`validate`)."""
+        F, m = self.F, len(self.F)
+        two = self.edge_face_count == 2
+        ef, e = self.edge_faces[two], self.edges[two]
+
+        def corner(f, v):  # corner of vertex v in face f
+            return 3 * f + np.argmax(F[f] == v[:, None], axis=1)
+
+        a = np.r_[corner(ef[:, 0], e[:, 0]), corner(ef[:, 0], e[:, 1])]
+        b = np.r_[corner(ef[:, 1], e[:, 0]), corner(ef[:, 1], e[:, 1])]
+        G = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(3 * m, 3 * m))
+        return connected_components(G, directed=False)[1].astype(np.int64)
+
+    @cached_property
+    def non_manifold_vertices(self) -> np.ndarray:
+        """(k,) sorted ids of vertices with more than one fan of faces (a bowtie: the faces
+        around the vertex are not joined by its edges into one fan)."""
+        fan = self.corner_fans
+        vert = np.zeros(fan.max() + 1, dtype=np.int64)
+        vert[fan] = self.F.ravel()
+        return np.flatnonzero(np.bincount(vert, minlength=len(self.V)) > 1)
 
     # --- global structure
     @cached_property

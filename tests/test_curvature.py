@@ -165,3 +165,21 @@ def test_rotation_and_scale_covariance(seed, scale):
     assert np.allclose(c1.k_max * scale, c0.k_max, rtol=1e-6, atol=1e-6)
     assert np.allclose(c1.k_min * scale, c0.k_min, rtol=1e-6, atol=1e-6)
     assert np.allclose(np.abs(c1.e_max) * scale**2, np.abs(c0.e_max), rtol=1e-5, atol=1e-5)
+
+
+@pytest.mark.parametrize("validated", [True, False])
+def test_bowtie_vertex_gives_no_nan_or_warning(validated):
+    """The shared vertex of two opposite fans has a zero vertex normal: no NaN, no RuntimeWarning,
+    whether validate split the vertex or the raw mesh goes straight to curvature."""
+    import warnings
+
+    from shapes import bowtie
+
+    V, F = bowtie()
+    topo = topology(V, F) if validated else Topology(V, F)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        c = curvature(topo)
+    for a in (c.k_max, c.k_min, c.e_max, c.e_min, c.t_max, c.t_min, c.normals):
+        assert np.isfinite(a).all()
+    assert np.allclose(np.abs(c.normals[:, 2]), 1)  # a planar mesh: every frame's normal is ±z

@@ -29,7 +29,8 @@ SETS = ("standins", "gmsh-examples", "folder")
 SUBFOLDERS = ("cad", "original")  # Gao et al. 2019 input/cad/, HexMe original/
 # the counts of swfg.mesh.validate / load_mesh reported as a build's "repairs"
 REPAIR_KEYS = ("polygons_triangulated", "short_faces_dropped", "merged_vertices", "degenerate_faces",
-               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces")
+               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "split_vertices",
+               "flipped_faces")
 
 
 def safe_name(s: str) -> str:
