@@ -178,6 +178,46 @@ def test_safe_name():
     assert safe_name("***") == "model"
 
 
+@pytest.mark.parametrize("stem, name", [
+    ("дом", "дом"), ("меш 1", "меш_1"), ("日本語 部品", "日本語_部品"), ("हिन्दी", "हिन्दी"),
+    ("cafe\u0301", "caf\u00e9"), ("Ωμέγα.v2", "Ωμέγα_v2"), ("a/b\\c:d", "a_b_c_d"), ("x__y", "x__y"),
+])
+def test_safe_name_keeps_any_script(tmp_path, stem, name):
+    assert safe_name(stem) == name
+    # identifier characters (any script) and '-' only: a plain wildcard value and file name
+    assert ("_" + name.replace("-", "_")).isidentifier()
+    (tmp_path / f"{name}.record.json").write_text("{}")
+
+
+def test_folder_unicode_names_distinct(tmp_path):
+    obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+    for stem in ("дом", "кот", "меш 1"):
+        (tmp_path / f"{stem}.obj").write_text(obj)
+    _step_box(tmp_path / "деталь.step")
+    specs = list_models({"type": "folder", "path": str(tmp_path), "n_triangles": 500})
+    assert sorted(specs) == sorted(["дом", "кот", "меш_1", "деталь"])
+    assert all(spec["name"] == n for n, spec in specs.items())
+    rep = build(specs["деталь"], tmp_path / "деталь.ply", tmp_path / "деталь.gt.json")  # gmsh, non-ASCII path
+    assert rep["watertight"] and rep["n_gt_curves"] > 0
+    assert build(specs["меш_1"], tmp_path / "o.ply")["triangles"] == 4
+
+
+def test_folder_names_that_collide_name_both_files(tmp_path):
+    (tmp_path / "меш 1.obj").write_text("v 0 0 0\n")
+    (tmp_path / "меш_1.ply").write_text("ply\n")
+    with pytest.raises(ValueError, match=r"two files give the model name 'меш_1': .*меш 1\.obj and .*меш_1\.ply"):
+        list_models({"type": "folder", "path": str(tmp_path)})
+
+
+def test_build_reports_polygons_and_split_vertices(tmp_path):
+    (tmp_path / "quads.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+                                        "f 1 2 3 4\nf 2 5 6 3\nf 1 2\n")
+    rep = build(list_models({"type": "folder", "path": str(tmp_path)})["quads"], tmp_path / "q.ply")
+    assert rep["triangles"] == 4
+    assert rep["repairs"]["polygons_triangulated"] == 2 and rep["repairs"]["short_faces_dropped"] == 1
+    assert rep["repairs"]["split_vertices"] == 0
+
+
 def test_gmsh_examples():
     with pytest.warns(UserWarning, match="gmsh-examples: skipping"):
         specs = list_models({"type": "gmsh-examples", "n_triangles": 3000})

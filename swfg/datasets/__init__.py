@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import os
-import re
 import sys
 import time
+import unicodedata
 import warnings
 from pathlib import Path
 
@@ -33,10 +34,22 @@ REPAIR_KEYS = ("polygons_triangulated", "short_faces_dropped", "merged_vertices"
                "flipped_faces")
 
 
+def _name_char(c: str) -> bool:
+    # letters, combining marks (needed by many scripts) and digits of any script, and _ -
+    return c in "_-" or unicodedata.category(c)[0] in "LMN"
+
+
 def safe_name(s: str) -> str:
-    """A model name usable as a Snakemake wildcard: runs of other characters become ``_``."""
-    name = re.sub(r"[^A-Za-z0-9_-]+", "_", str(s)).strip("_")
-    return name or "model"
+    """A model name usable as a Snakemake wildcard value and in file names.
+
+    Letters, marks and digits of any script, ``_`` and ``-`` are kept (NFC-normalised, so
+    ``дом`` stays ``дом`` and a decomposed ``é`` equals the composed one); every run of other
+    characters (spaces, dots, punctuation, symbols, path separators) becomes one ``_``; leading and
+    trailing ``_`` are dropped. ``"model"`` when nothing is left.
+    """
+    s = unicodedata.normalize("NFC", str(s))
+    name = "".join("".join(run) if keep else "_" for keep, run in itertools.groupby(s, key=_name_char))
+    return name.strip("_") or "model"
 
 
 # --------------------------------------------------------------------------------------------
@@ -107,7 +120,7 @@ def _specs_by_stem(files, set_name, n_tri, where) -> dict[str, dict]:
         name = safe_name(f.stem)
         if name in specs:
             raise ValueError(f"{where}: two files give the model name {name!r}: "
-                             f"{specs[name]['source']} and {f}")
+                             f"{specs[name]['source']} and {f.resolve()}; rename one of them")
         cad = f.suffix.lower() in CAD_SUFFIXES
         specs[name] = {"name": name, "set": set_name, "source": str(f.resolve()),
                        "n_triangles": int(n_tri or DEFAULT_TRIANGLES) if cad else None}
