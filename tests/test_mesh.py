@@ -173,6 +173,45 @@ def test_binary_garbage_gives_mesherror(tmp_path_factory, blob, suffix):
         assert len(F) and F.max() < len(V)
 
 
+def _valid_files() -> dict[str, bytes]:
+    """A small closed mesh in every readable encoding: name (with suffix) -> file bytes."""
+    m = trimesh.Trimesh(*box(1), process=False)
+    return {"bin.stl": m.export(file_type="stl"), "ascii.stl": m.export(file_type="stl_ascii").encode(),
+            "m.obj": m.export(file_type="obj").encode(), "m.off": m.export(file_type="off").encode(),
+            "bin.ply": m.export(file_type="ply", encoding="binary"),
+            "ascii.ply": m.export(file_type="ply", encoding="ascii")}
+
+
+VALID_FILES = _valid_files()
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.sampled_from(sorted(VALID_FILES)), data=st.data())
+def test_truncated_or_corrupted_files_give_mesh_or_mesherror(tmp_path_factory, name, data):
+    """A valid file cut at a random byte and/or with a few random bytes overwritten, or replaced by
+    random bytes: either a valid mesh or a MeshError that starts with the file name and names a
+    real defect (a non-empty file is never called an empty mesh). Never another exception."""
+    blob = VALID_FILES[name]
+    if data.draw(st.booleans(), label="random bytes"):
+        blob = data.draw(st.binary(min_size=1, max_size=len(blob)), label="bytes")
+    else:
+        blob = bytearray(blob[:data.draw(st.integers(1, len(blob)), label="cut")])
+        for i, b in data.draw(st.lists(st.tuples(st.integers(0, len(blob) - 1), st.integers(0, 255)),
+                                       max_size=3), label="overwrite"):
+            blob[i] = b
+    p = tmp_path_factory.mktemp("cut") / name
+    p.write_bytes(bytes(blob))
+    try:
+        V, F, rep = load_mesh(p)
+    except MeshError as exc:
+        msg = str(exc)
+        assert msg.startswith(f"{p}: ") and "empty mesh" not in msg and "empty file" not in msg, msg
+        return
+    assert V.dtype == np.float64 and V.shape[1] == 3 and np.isfinite(V).all()
+    assert F.dtype == np.int64 and F.shape[1] == 3 and len(F) and 0 <= F.min() and F.max() < len(V)
+    assert rep["n_faces"] == len(F) and rep["n_vertices"] == len(V)
+
+
 def test_missing_and_unsupported_files(tmp_path):
     with pytest.raises(MeshError, match="no such file"):
         load_mesh(tmp_path / "nope.ply")
