@@ -191,7 +191,7 @@ def _stl_defect(data: bytes) -> str:
 # validation and repair
 
 
-def validate(V, F, name="<mesh>", *, repair: bool = True):
+def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: bool = False):
     """Check a mesh and repair the harmless defects.
 
     Fatal (raise :class:`MeshError` naming ``name`` and the defect): no vertices or no faces, faces
@@ -205,18 +205,25 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
     (unless merging would glue touching parts along non-manifold edges: then they are kept apart
     and counted as ``coincident_vertices_kept``),
     faces with a repeated index or zero area dropped, duplicate faces (same vertex set) dropped,
-    unreferenced vertices removed, non-manifold vertices (``non_manifold_vertices``: bowties, two or
-    more fans of faces meeting only at the vertex; counted even without ``repair``) split into one
-    vertex per fan (``split_vertices`` copies added), faces re-wound consistently and outward on
+    unreferenced vertices removed, faces re-wound consistently and outward on
     closed components (the dihedral sign convention needs it; gmsh meshes some OCC faces, e.g.
     lofts, against the solid's orientation). Open boundaries and several components are allowed
     and reported.
+
+    Non-manifold vertices (bowties: two or more fans of faces meeting only at the vertex, e.g. a
+    gmsh pinch point where two B-rep surfaces touch) are counted as ``non_manifold_vertices`` and
+    kept unless ``split_nonmanifold``: then each extra fan gets its own copy of the vertex
+    (``split_vertices``). Not by default because the copies share one position, so the
+    coordinate-based remapping of CAD ground truth (and re-validating a written mesh, which
+    merges them again) cannot tell them apart.
 
     Parameters
     ----------
     V : (n, 3) array_like of float
     F : (m, 3) or (m, k) array_like of int, triangles or polygons of ``k`` vertices
     name : str, used in messages (normally the file path)
+    repair : repair the harmless defects (else only check and count)
+    split_nonmanifold : with ``repair``, split non-manifold vertices, one vertex per fan
 
     Returns
     -------
@@ -287,7 +294,7 @@ def validate(V, F, name="<mesh>", *, repair: bool = True):
         raise MeshError(name, f"{int((counts > 2).sum())} non-manifold edges (shared by more than two "
                               f"faces), first between vertices {a} and {b} ({int(counts[k])} faces)")
     report["non_manifold_vertices"] = int(len(topo.non_manifold_vertices))
-    if repair and report["non_manifold_vertices"]:
+    if repair and split_nonmanifold and report["non_manifold_vertices"]:
         # a bowtie: one vertex per fan makes it manifold without moving or dropping anything
         V, F = _split_fans(topo)
         report["split_vertices"] = int(len(V) - len(topo.V))

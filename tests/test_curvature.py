@@ -170,7 +170,7 @@ def test_rotation_and_scale_covariance(seed, scale):
 @pytest.mark.parametrize("validated", [True, False])
 def test_bowtie_vertex_gives_no_nan_or_warning(validated):
     """The shared vertex of two opposite fans has a zero vertex normal: no NaN, no RuntimeWarning,
-    whether validate split the vertex or the raw mesh goes straight to curvature."""
+    through validate (which keeps and counts the vertex) or straight from the raw arrays."""
     import warnings
 
     from shapes import bowtie

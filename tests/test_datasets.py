@@ -209,13 +209,13 @@ def test_folder_names_that_collide_name_both_files(tmp_path):
         list_models({"type": "folder", "path": str(tmp_path)})
 
 
-def test_build_reports_polygons_and_split_vertices(tmp_path):
+def test_build_reports_polygons_and_short_faces(tmp_path):
     (tmp_path / "quads.obj").write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
                                         "f 1 2 3 4\nf 2 5 6 3\nf 1 2\n")
     rep = build(list_models({"type": "folder", "path": str(tmp_path)})["quads"], tmp_path / "q.ply")
     assert rep["triangles"] == 4
     assert rep["repairs"]["polygons_triangulated"] == 2 and rep["repairs"]["short_faces_dropped"] == 1
-    assert rep["repairs"]["split_vertices"] == 0
+    assert rep["repairs"]["non_manifold_vertices"] == 0
 
 
 def test_gmsh_examples():

@@ -103,7 +103,9 @@ def test_bowtie_vertex_reported_and_split():
     V, F = bowtie()
     rep = validate(V, F, "bow", repair=False)[2]
     assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 0 and rep["n_vertices"] == len(V)
-    V2, F2, rep = validate(V, F, "bow")
+    V2, F2, rep = validate(V, F, "bow")  # kept by default, counted
+    assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 0 and np.array_equal(V2, V)
+    V2, F2, rep = validate(V, F, "bow", split_nonmanifold=True)
     assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 1 and len(V2) == len(V) + 1
     assert np.array_equal(V2[-1], V[0]) and len(Topology(V2, F2).non_manifold_vertices) == 0
     # each fan keeps its own copy of the shared vertex, and nothing else moved
@@ -117,7 +119,7 @@ def test_tetrahedra_touching_at_a_vertex_become_two_closed_parts():
     tet = trimesh.convex.convex_hull(t)
     a, b = tet.vertices, 2 * tet.vertices[tet.vertices.argmax(0)[0]] - tet.vertices  # point mirror
     soup = np.vstack([a[tet.faces].reshape(-1, 3), b[tet.faces].reshape(-1, 3)])
-    V, F, rep = validate(soup, np.arange(len(soup)).reshape(-1, 3), "two.stl")
+    V, F, rep = validate(soup, np.arange(len(soup)).reshape(-1, 3), "two.stl", split_nonmanifold=True)
     assert rep["merged_vertices"] == len(soup) - 7 and rep["split_vertices"] == 1
     assert rep["watertight"] and rep["n_components"] == 2 and rep["winding_consistent"]
     assert len(V) == 8 and len(Topology(V, F).non_manifold_vertices) == 0

@@ -28,10 +28,10 @@ __all__ = ["STANDINS", "PAPER_TRIANGLES", "list_models", "build", "safe_name", "
 DEFAULT_TRIANGLES = 50_000
 SETS = ("standins", "gmsh-examples", "folder")
 SUBFOLDERS = ("cad", "original")  # Gao et al. 2019 input/cad/, HexMe original/
-# the counts of swfg.mesh.validate / load_mesh reported as a build's "repairs"
+# the repair (and non-manifold vertex) counts of swfg.mesh.validate / load_mesh in a build's "repairs"
 REPAIR_KEYS = ("polygons_triangulated", "short_faces_dropped", "merged_vertices", "degenerate_faces",
-               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "split_vertices",
-               "flipped_faces")
+               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces",
+               "non_manifold_vertices")
 
 
 def _name_char(c: str) -> bool:
