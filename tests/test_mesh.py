@@ -23,8 +23,10 @@ def box(subdiv=0):
 def test_empty_mesh_is_an_error():
     with pytest.raises(MeshError, match="m.obj: empty mesh"):
         validate(np.empty((0, 3)), np.empty((0, 3), int), "m.obj")
-    with pytest.raises(MeshError, match="no faces"):
+    with pytest.raises(MeshError, match="m.obj: 3 vertices but no faces"):
         validate(np.eye(3), np.empty((0, 3), int), "m.obj")
+    with pytest.raises(MeshError, match="m.obj: 1 faces but no vertices"):
+        validate(np.empty((0, 3)), [[0, 1, 2]], "m.obj")
 
 
 def test_nan_coordinates_named():
@@ -56,8 +58,8 @@ def test_non_manifold_edge_is_fatal():
 def test_wrong_shapes():
     with pytest.raises(MeshError, match=r"shape \(n, 3\)"):
         validate(np.zeros((4, 2)), np.array([[0, 1, 2]]), "a")
-    with pytest.raises(MeshError, match="triangles"):
-        validate(np.zeros((4, 3)), np.array([[0, 1, 2, 3]]), "a")
+    with pytest.raises(MeshError, match=r"a: faces must be triangles .* got shape \(1, 2\)"):
+        validate(np.eye(3), np.array([[0, 1]]), "a")
     with pytest.raises(MeshError, match="not integers"):
         validate(np.eye(3), np.array([[0, 1, 1.5]]), "a")
 
@@ -95,6 +97,34 @@ def test_open_and_multi_component_reported():
     assert rep["n_components"] == 2 and rep["n_boundary_loops"] == 1 and not rep["watertight"]
 
 
+def test_bowtie_vertex_reported_and_split():
+    from shapes import bowtie
+
+    V, F = bowtie()
+    rep = validate(V, F, "bow", repair=False)[2]
+    assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 0 and rep["n_vertices"] == len(V)
+    V2, F2, rep = validate(V, F, "bow")  # kept by default, counted
+    assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 0 and np.array_equal(V2, V)
+    V2, F2, rep = validate(V, F, "bow", split_nonmanifold=True)
+    assert rep["non_manifold_vertices"] == 1 and rep["split_vertices"] == 1 and len(V2) == len(V) + 1
+    assert np.array_equal(V2[-1], V[0]) and len(Topology(V2, F2).non_manifold_vertices) == 0
+    # each fan keeps its own copy of the shared vertex, and nothing else moved
+    assert set(F2[:3, 0]) == {0} and set(F2[3:, 0]) == {len(V)} and np.array_equal(V2[:len(V)], V)
+    assert rep["n_components"] == 2 and rep["n_boundary_loops"] == 2
+
+
+def test_tetrahedra_touching_at_a_vertex_become_two_closed_parts():
+    # an STL-like soup: merging duplicates joins the two solids at one vertex, which is then split
+    t = trimesh.creation.box().vertices[[0, 3, 5, 6]]
+    tet = trimesh.convex.convex_hull(t)
+    a, b = tet.vertices, 2 * tet.vertices[tet.vertices.argmax(0)[0]] - tet.vertices  # point mirror
+    soup = np.vstack([a[tet.faces].reshape(-1, 3), b[tet.faces].reshape(-1, 3)])
+    V, F, rep = validate(soup, np.arange(len(soup)).reshape(-1, 3), "two.stl", split_nonmanifold=True)
+    assert rep["merged_vertices"] == len(soup) - 7 and rep["split_vertices"] == 1
+    assert rep["watertight"] and rep["n_components"] == 2 and rep["winding_consistent"]
+    assert len(V) == 8 and len(Topology(V, F).non_manifold_vertices) == 0
+
+
 # ------------------------------------------------------------------ property tests on bad arrays
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -120,7 +150,7 @@ def test_arbitrary_arrays_validate_or_raise_mesherror(V, F):
     (b"v 0 0 0\nv 1 0 0\nv 0 1\nf 1 2 3\n", None),          # truncated vertex line
     (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", None),         # index beyond the vertices
     (b"v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n", "non-finite"),
-    (b"v 0 0 0\nv 1 0 0\n", "empty mesh"),                     # no faces
+    (b"v 0 0 0\nv 1 0 0\n", "2 vertices but no faces"),
 ])
 def test_bad_obj_files(tmp_path, content, defect):
     p = tmp_path / "bad.obj"
@@ -145,6 +175,45 @@ def test_binary_garbage_gives_mesherror(tmp_path_factory, blob, suffix):
         assert len(F) and F.max() < len(V)
 
 
+def _valid_files() -> dict[str, bytes]:
+    """A small closed mesh in every readable encoding: name (with suffix) -> file bytes."""
+    m = trimesh.Trimesh(*box(1), process=False)
+    return {"bin.stl": m.export(file_type="stl"), "ascii.stl": m.export(file_type="stl_ascii").encode(),
+            "m.obj": m.export(file_type="obj").encode(), "m.off": m.export(file_type="off").encode(),
+            "bin.ply": m.export(file_type="ply", encoding="binary"),
+            "ascii.ply": m.export(file_type="ply", encoding="ascii")}
+
+
+VALID_FILES = _valid_files()
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(name=st.sampled_from(sorted(VALID_FILES)), data=st.data())
+def test_truncated_or_corrupted_files_give_mesh_or_mesherror(tmp_path_factory, name, data):
+    """A valid file cut at a random byte and/or with a few random bytes overwritten, or replaced by
+    random bytes: either a valid mesh or a MeshError that starts with the file name and names a
+    real defect (a non-empty file is never called an empty mesh). Never another exception."""
+    blob = VALID_FILES[name]
+    if data.draw(st.booleans(), label="random bytes"):
+        blob = data.draw(st.binary(min_size=1, max_size=len(blob)), label="bytes")
+    else:
+        blob = bytearray(blob[:data.draw(st.integers(1, len(blob)), label="cut")])
+        for i, b in data.draw(st.lists(st.tuples(st.integers(0, len(blob) - 1), st.integers(0, 255)),
+                                       max_size=3), label="overwrite"):
+            blob[i] = b
+    p = tmp_path_factory.mktemp("cut") / name
+    p.write_bytes(bytes(blob))
+    try:
+        V, F, rep = load_mesh(p)
+    except MeshError as exc:
+        msg = str(exc)
+        assert msg.startswith(f"{p}: ") and "empty mesh" not in msg and "empty file" not in msg, msg
+        return
+    assert V.dtype == np.float64 and V.shape[1] == 3 and np.isfinite(V).all()
+    assert F.dtype == np.int64 and F.shape[1] == 3 and len(F) and 0 <= F.min() and F.max() < len(V)
+    assert rep["n_faces"] == len(F) and rep["n_vertices"] == len(V)
+
+
 def test_missing_and_unsupported_files(tmp_path):
     with pytest.raises(MeshError, match="no such file"):
         load_mesh(tmp_path / "nope.ply")
@@ -154,6 +223,105 @@ def test_missing_and_unsupported_files(tmp_path):
     (tmp_path / "bad.step").write_text("ISO-10303-21;\nthis is not step\n")
     with pytest.raises(MeshError, match="bad.step"):
         load_mesh(tmp_path / "bad.step")
+
+
+def _raises(path, *parts):
+    """load_mesh(path) raises a MeshError that starts with the file name and contains ``parts``."""
+    with pytest.raises(MeshError) as info:
+        load_mesh(path)
+    msg = str(info.value)
+    assert msg.startswith(f"{path}: ") and all(p in msg for p in parts), msg
+    return msg
+
+
+def test_vertices_without_faces_named(tmp_path):
+    p = tmp_path / "points.obj"
+    p.write_text("".join(f"v {i} {i * i} 0\n" for i in range(10)))
+    assert "no vertices" not in _raises(p, "10 vertices but no faces")
+    p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2\n")
+    _raises(p, "3 vertices but no triangles (1 faces of fewer than 3 vertices)")
+
+
+@pytest.mark.parametrize("keep", [300, 90, 40])
+def test_truncated_binary_stl_named(tmp_path, keep):
+    blob = trimesh.creation.box().export(file_type="stl")  # binary, 12 triangles: 684 bytes
+    p = tmp_path / "cut.stl"
+    p.write_bytes(blob[:keep])
+    msg = _raises(p, "truncated binary STL", f"{keep} bytes")
+    assert "empty" not in msg
+
+
+def test_truncated_ascii_stl_named(tmp_path):
+    text = trimesh.creation.box().export(file_type="stl_ascii")
+    p = tmp_path / "cut.stl"
+    p.write_text(text[: len(text) // 2])
+    _raises(p, "truncated ASCII STL")
+
+
+@pytest.mark.parametrize("suffix", [".stl", ".obj"])
+def test_garbage_files_unreadable(tmp_path, suffix):
+    p = tmp_path / f"noise{suffix}"
+    p.write_bytes(np.random.default_rng(1).integers(0, 256, 500, dtype=np.uint8).tobytes())
+    assert "empty" not in _raises(p, "unreadable")
+    p.write_text("hello\nthis is not a mesh\n")
+    _raises(p, "unreadable")
+
+
+@pytest.mark.parametrize("name", ["x.obj", "x.step"])
+def test_directory_is_not_a_file(tmp_path, name):
+    (tmp_path / name).mkdir()
+    _raises(tmp_path / name, "is a directory")
+
+
+# ------------------------------------------------------------------ polygons
+
+QUADS = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+PLY_HEAD = ("ply\nformat {fmt} 1.0\nelement vertex 6\nproperty float x\nproperty float y\n"
+            "property float z\nelement face {nf}\nproperty list uchar int vertex_indices\nend_header\n")
+
+
+def _polygon_files(tmp_path):
+    """The same mesh (a quad, a triangle, a 2-vertex face) as OBJ, OFF and ASCII PLY."""
+    faces = [[0, 1, 2, 3], [1, 4, 5], [0, 4]]
+    xyz = [[float(c) for c in ln.split()[1:]] for ln in QUADS.splitlines()]
+    files = {"obj": QUADS + "".join("f " + " ".join(str(i + 1) for i in f) + "\n" for f in faces),
+             "off": "OFF\n6 3 0\n" + "".join(" ".join(map(str, v)) + "\n" for v in xyz)
+                    + "".join(f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces),
+             "ply": PLY_HEAD.format(fmt="ascii", nf=3) + "".join(" ".join(map(str, v)) + "\n" for v in xyz)
+                    + "".join(f"{len(f)} " + " ".join(map(str, f)) + "\n" for f in faces)}
+    out = []
+    for ext, text in files.items():
+        out.append(tmp_path / f"poly.{ext}")
+        out[-1].write_text(text)
+    return out
+
+
+def test_polygons_triangulated_and_short_faces_counted(tmp_path):
+    for p in _polygon_files(tmp_path):
+        V, F, rep = load_mesh(p)
+        assert len(F) == 3 and rep["polygons_triangulated"] == 1 and rep["short_faces_dropped"] == 1, p.name
+        assert np.isclose(trimesh.Trimesh(V, F).area, 1.5), p.name  # the quad's two triangles + 1/2
+
+
+def test_binary_ply_quads_counted(tmp_path):
+    # trimesh reads binary PLY lists of one length only (mixed sizes are a MeshError)
+    xyz = np.array([[float(c) for c in ln.split()[1:]] for ln in QUADS.splitlines()], "<f4")
+    rows = np.zeros(2, dtype=[("n", "u1"), ("idx", "<i4", 4)])  # packed: uchar count, 4 int indices
+    rows["n"], rows["idx"] = 4, [[0, 1, 2, 3], [1, 4, 5, 2]]
+    p = tmp_path / "quads.ply"
+    p.write_bytes(PLY_HEAD.format(fmt="binary_little_endian", nf=2).encode() + xyz.tobytes() + rows.tobytes())
+    V, F, rep = load_mesh(p)
+    assert len(F) == 4 and rep["polygons_triangulated"] == 2 and rep["short_faces_dropped"] == 0
+    assert np.isclose(trimesh.Trimesh(V, F).area, 2.0)
+
+
+def test_validate_triangulates_polygon_arrays():
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [-1, 0.5, 0]], float)
+    _, F, rep = validate(V, [[0, 1, 2, 3]], "quad")
+    assert len(F) == 2 and rep["polygons_triangulated"] == 1 and rep["n_faces_in"] == 1
+    _, F, rep = validate(V, [[0, 1, 2, 3, 4]], "pentagon")
+    assert len(F) == 3 and rep["polygons_triangulated"] == 1
+    assert validate(*box(), "tri")[2]["polygons_triangulated"] == 0
 
 
 def test_roundtrip_ply(tmp_path):
@@ -261,3 +429,9 @@ def test_winding_made_consistent_and_outward():
     assert rep["winding_consistent"] and rep["flipped_faces"] == len(F[::3])
     assert Topology(V, F3).winding_consistent
     assert np.isclose(trimesh.Trimesh(V, F3, process=False).volume, 1.0)
+
+
+def test_mesherror_importable_from_mesh_and_errors():
+    from swfg import errors, mesh
+
+    assert mesh.MeshError is errors.MeshError and issubclass(errors.MeshError, ValueError)

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
 import os
-import re
 import sys
 import time
+import unicodedata
 import warnings
 from pathlib import Path
 
@@ -27,12 +28,28 @@ __all__ = ["STANDINS", "PAPER_TRIANGLES", "list_models", "build", "safe_name", "
 DEFAULT_TRIANGLES = 50_000
 SETS = ("standins", "gmsh-examples", "folder")
 SUBFOLDERS = ("cad", "original")  # Gao et al. 2019 input/cad/, HexMe original/
+# the repair (and non-manifold vertex) counts of swfg.mesh.validate / load_mesh in a build's "repairs"
+REPAIR_KEYS = ("polygons_triangulated", "short_faces_dropped", "merged_vertices", "degenerate_faces",
+               "duplicate_faces", "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces",
+               "non_manifold_vertices")
+
+
+def _name_char(c: str) -> bool:
+    # letters, combining marks (needed by many scripts) and digits of any script, and _ -
+    return c in "_-" or unicodedata.category(c)[0] in "LMN"
 
 
 def safe_name(s: str) -> str:
-    """A model name usable as a Snakemake wildcard: runs of other characters become ``_``."""
-    name = re.sub(r"[^A-Za-z0-9_-]+", "_", str(s)).strip("_")
-    return name or "model"
+    """A model name usable as a Snakemake wildcard value and in file names.
+
+    Letters, marks and digits of any script, ``_`` and ``-`` are kept (NFC-normalised, so
+    ``дом`` stays ``дом`` and a decomposed ``é`` equals the composed one); every run of other
+    characters (spaces, dots, punctuation, symbols, path separators) becomes one ``_``; leading and
+    trailing ``_`` are dropped. ``"model"`` when nothing is left.
+    """
+    s = unicodedata.normalize("NFC", str(s))
+    name = "".join("".join(run) if keep else "_" for keep, run in itertools.groupby(s, key=_name_char))
+    return name.strip("_") or "model"
 
 
 # --------------------------------------------------------------------------------------------
@@ -103,7 +120,7 @@ def _specs_by_stem(files, set_name, n_tri, where) -> dict[str, dict]:
         name = safe_name(f.stem)
         if name in specs:
             raise ValueError(f"{where}: two files give the model name {name!r}: "
-                             f"{specs[name]['source']} and {f}")
+                             f"{specs[name]['source']} and {f.resolve()}; rename one of them")
         cad = f.suffix.lower() in CAD_SUFFIXES
         specs[name] = {"name": name, "set": set_name, "source": str(f.resolve()),
                        "n_triangles": int(n_tri or DEFAULT_TRIANGLES) if cad else None}
@@ -187,8 +204,7 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
         V, F, rep = load_mesh(source)
         curves = None
     Vn, T = normalize(V)
-    repairs = {k: rep[k] for k in ("merged_vertices", "degenerate_faces", "duplicate_faces",
-                                   "unreferenced_vertices", "coincident_vertices_kept", "flipped_faces")}
+    repairs = {k: rep[k] for k in REPAIR_KEYS}
     write_mesh(mesh_out, Vn, F)  # float64 PLY: reads back bit-identical, so the hash holds
     report = {"name": name, "set": spec.get("set"), "source": source, "triangles": int(len(F)),
               "target_triangles": n_tri, "vertices": int(len(Vn)), "watertight": rep["watertight"],
