@@ -5,13 +5,13 @@ import json
 
 import numpy as np
 import pytest
-from test_reconstruct import box, sharp_wireframe
 
 from swfg import groundtruth
 from swfg import wireframe as wfm
 from swfg.evaluate import evaluate
 from swfg.io import write_mesh
 from swfg.mesh import load_mesh
+from shapes import box_mesh, sharp_wireframe
 
 
 def cli(*argv) -> int:
@@ -23,7 +23,7 @@ def cli(*argv) -> int:
 @pytest.fixture()
 def files(tmp_path):
     """A subdivided cube as PLY (read back, as the workflow does) and its sharp-edge wireframe."""
-    V, F = box(2)
+    V, F = box_mesh(2)
     mesh = write_mesh(tmp_path / "cube.ply", V, F)
     V, F, _ = load_mesh(mesh, repair=False)
     wf, topo = sharp_wireframe(V, F)

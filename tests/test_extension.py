@@ -5,24 +5,7 @@ import numpy as np
 import pytest
 
 from swfg.extension import curvature_term, end_tangent, extend_endpoints, neighbour_table
-from swfg.mesh import Topology, validate
-
-
-def grid(n=40):
-    """Unit square, (n+1)² vertices, every quad split along the same diagonal; vertex (i, j) at
-    (i/n, j/n) has id i*(n+1)+j."""
-    t = np.linspace(0.0, 1.0, n + 1)
-    u, v = np.meshgrid(t, t, indexing="ij")
-    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
-    p, q, r, s = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
-    F = np.vstack([np.c_[p, q, r], np.c_[p, r, s]])
-    V, F, _ = validate(np.c_[u.ravel(), v.ravel(), np.zeros(u.size)], F, "grid")
-    return Topology(V, F), idx
-
-
-def row(idx, j, i0, i1):
-    """Vertices (i, j) for i = i0..i1: a mesh-edge path along x."""
-    return idx[i0:i1 + 1, j]
+from shapes import grid, row
 
 
 def test_neighbour_table_matches_adjacency():

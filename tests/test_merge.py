@@ -7,7 +7,7 @@ import pytest
 from swfg.merge import (EXTENSION, FEATURE, Chain, corner_indices, invariant_violations, merge_wireframe,
                         patch_boundary_edges, remove_near_duplicates, split_at)
 from swfg.wireframe import Curve
-from test_extension import grid, row
+from shapes import grid, row
 
 
 def halves(topo, x=0.5):

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from swfg import patches, vsa
 from swfg.mesh import Topology, validate
-from test_vsa import MESHES, assert_cube_sides, assert_valid, box, cube_side, from_trimesh, grid_cube
+from shapes import MESHES, assert_cube_sides, assert_valid, cube_side, from_trimesh, grid_cube
+from shapes import box_topology as box
 
 
 def plane(n=12, fold_deg=0.0, seed=0):

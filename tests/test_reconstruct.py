@@ -11,21 +11,10 @@ from swfg.mesh import Topology, validate
 from swfg.metrics import surface_distance
 from swfg.reconstruct import choose_method, cut_regions, reconstruct, split_vertices, wire_edge_ids
 from swfg.wireframe import Curve, Wireframe, classify_sharp, curves_from_edges
+from shapes import box_mesh, sharp_wireframe, subdivided
 
 # --------------------------------------------------------------------------------------------
-# shapes (also imported by test_evaluate / test_metrics)
-
-
-def subdivided(tm, k=3):
-    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
-    for _ in range(k):
-        V, F = trimesh.remesh.subdivide(V, F)
-    V, F, _ = validate(V, F, "shape")
-    return V, F
-
-
-def box(k=3):
-    return subdivided(trimesh.creation.box(), k)
+# shapes
 
 
 def prism(k=3):
@@ -46,18 +35,11 @@ def l_block(n=2500):
     return validate(V, F, "l-block")[:2]
 
 
-def sharp_wireframe(V, F, angle=30.0):
-    """All mesh edges with |dihedral| ≥ angle, chained, flagged sharp/non-sharp."""
-    topo = Topology(V, F)
-    E = topo.edges[np.abs(np.degrees(topo.dihedral)) >= angle]
-    return Wireframe(classify_sharp(curves_from_edges(E), topo)), topo
-
-
 def hausdorff(V, F, r):
     return surface_distance(V, F, r.V, r.F, samples_per_face=4)["hausdorff"]
 
 
-POLYHEDRA = {"cube": box, "prism": prism, "l-block": l_block}
+POLYHEDRA = {"cube": box_mesh, "prism": prism, "l-block": l_block}
 
 
 @pytest.fixture(scope="module", params=list(POLYHEDRA))
@@ -133,7 +115,7 @@ def test_deleting_curves_never_lowers_hausdorff(polyhedron):
 
 def test_single_loop_on_closed_solid_is_na():
     """One face's boundary loop cannot describe a cube: the other five faces fold onto it."""
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     top = [c for c in wf.curves if np.allclose(V[c.vertices, 2], V[:, 2].max())]
     assert len(top) == 4
@@ -149,7 +131,7 @@ def test_single_loop_on_closed_solid_is_na():
 @pytest.mark.parametrize("shape", ["cube", "sphere"])
 def test_moving_non_wireframe_vertices_changes_nothing(method, shape):
     if shape == "cube":
-        V, F = box(3)
+        V, F = box_mesh(3)
         wf, _ = sharp_wireframe(V, F)
     else:
         V, F, wf, _ = sphere_with_meridians()
@@ -196,7 +178,7 @@ def test_cycles_regions_are_independent_smooth_couples_them():
 
 
 def test_smooth_equals_cycles_when_every_curve_is_sharp():
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     assert all(c.sharp for c in wf.curves)
     a, b = reconstruct(V, F, wf, "cycles", topo=topo), reconstruct(V, F, wf, "smooth", topo=topo)
@@ -206,7 +188,7 @@ def test_smooth_equals_cycles_when_every_curve_is_sharp():
 def test_auto_follows_sharp_ratio():
     V, F, wf, topo = sphere_with_meridians()
     assert reconstruct(V, F, wf, "auto", topo=topo).method == "smooth"  # ratio 0
-    Vb, Fb = box(1)
+    Vb, Fb = box_mesh(1)
     wfb, tb = sharp_wireframe(Vb, Fb)
     assert reconstruct(Vb, Fb, wfb, topo=tb).method == "cycles"  # ratio 1
     c = [Curve([0, 1], sharp=s) for s in (True, False, False, False)]  # ratio 0.25
@@ -228,7 +210,7 @@ def test_split_vertices_duplicates_only_along_cuts():
 
 
 def test_component_without_wireframe_is_na():
-    V, F = box(2)
+    V, F = box_mesh(2)
     V2, F2 = np.r_[V, V + [3.0, 0, 0]], np.r_[F, F + len(V)]
     wf, topo = sharp_wireframe(V, F)  # curves on the first box only
     r = reconstruct(V2, F2, wf)
@@ -237,13 +219,13 @@ def test_component_without_wireframe_is_na():
 
 
 def test_empty_wireframe_is_na():
-    V, F = box(1)
+    V, F = box_mesh(1)
     r = reconstruct(V, F, Wireframe([]))
     assert r.status == "na" and r.reason == "empty wireframe" and r.V is None
 
 
 def test_curve_off_mesh_edges_raises():
-    V, F = box(1)
+    V, F = box_mesh(1)
     topo = Topology(V, F)
     a, b = 0, int(np.setdiff1d(np.arange(len(V)), np.r_[topo.one_ring(0), 0])[0])
     with pytest.raises(ValueError, match="not joined by a mesh edge"):
@@ -257,7 +239,7 @@ def test_curve_off_mesh_edges_raises():
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.booleans(), min_size=12, max_size=12), st.sampled_from(["cycles", "smooth"]))
 def test_any_subset_of_cube_curves_gives_surface_through_its_curves_or_na(keep, method):
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
     r = reconstruct(V, F, sub, method, topo=topo)

@@ -6,82 +6,12 @@ import pytest
 import trimesh
 
 from swfg import vsa
-from swfg.mesh import Topology, validate
-
-# --------------------------------------------------------------------------------------------
-# analytic meshes
-
-
-def grid_cube(n=6, jitter=0.3, seed=0):
-    """Cube [-1, 1]^3, each side an n x n grid with in-plane jittered interior vertices and every
-    quad split along a random diagonal. Returns a Topology."""
-    rng = np.random.default_rng(seed)
-    t = np.linspace(-1.0, 1.0, n + 1)
-    h = t[1] - t[0]
-    Vs, Fs, off = [], [], 0
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            u, v = np.meshgrid(t, t, indexing="ij")
-            inner = (np.abs(u) < 1) & (np.abs(v) < 1)
-            u = u + inner * rng.uniform(-jitter, jitter, u.shape) * h
-            v = v + inner * rng.uniform(-jitter, jitter, v.shape) * h
-            P = np.zeros(((n + 1) ** 2, 3))
-            others = [a for a in range(3) if a != axis]
-            P[:, axis] = sign
-            P[:, others[0]], P[:, others[1]] = u.ravel(), v.ravel()
-            idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
-            a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
-            flip = rng.random(len(a)) < 0.5
-            T = np.vstack([np.where(flip[:, None], np.c_[a, b, d], np.c_[a, b, c]),
-                           np.where(flip[:, None], np.c_[b, c, d], np.c_[a, c, d])])
-            nrm = np.cross(P[T[:, 1]] - P[T[:, 0]], P[T[:, 2]] - P[T[:, 0]])[:, axis]
-            T[nrm * sign < 0] = T[nrm * sign < 0][:, ::-1]
-            Vs.append(P)
-            Fs.append(T + off)
-            off += len(P)
-    V, F, _ = validate(np.vstack(Vs), np.vstack(Fs), "grid_cube")
-    return Topology(V, F)
-
-
-def box(subdivisions=2):
-    m = trimesh.creation.box()
-    for _ in range(subdivisions):
-        m = m.subdivide()
-    V, F, _ = validate(m.vertices, m.faces, "box")
-    return Topology(V, F)
-
-
-def from_trimesh(m, name):
-    V, F, _ = validate(m.vertices, m.faces, name)
-    return Topology(V, F)
-
-
-def cube_side(topo):
-    """(m,) the cube side (0..5) of each face, from its normal."""
-    n = topo.face_normals
-    axis = np.argmax(np.abs(n), axis=1)
-    return 2 * axis + (n[np.arange(len(n)), axis] > 0)
-
-
-def assert_valid(topo, labels):
-    """Labels cover every face, are contiguous 0..k-1 and every patch is edge-connected."""
-    labels = np.asarray(labels)
-    assert labels.shape == (len(topo.F),)
-    assert labels.min() == 0
-    assert np.array_equal(np.unique(labels), np.arange(labels.max() + 1))
-    assert vsa.is_connected(topo, labels)
-
-
-def assert_cube_sides(topo, labels):
-    side = cube_side(topo)
-    assert labels.max() + 1 == 6
-    pairs = np.unique(np.c_[labels, side], axis=0)
-    assert len(pairs) == 6  # a bijection between labels and sides
-
+from swfg.mesh import Topology
+from shapes import MESHES, assert_cube_sides, assert_valid, box_topology, cube_side, from_trimesh, grid_cube
 
 CUBES = {
     "box12": lambda: from_trimesh(trimesh.creation.box(), "box12"),
-    "box_subdiv": lambda: box(3),
+    "box_subdiv": lambda: box_topology(3),
     "jittered": lambda: grid_cube(6, 0.3, seed=1),
     "jittered_fine": lambda: grid_cube(14, 0.35, seed=2),
 }
@@ -128,13 +58,6 @@ def test_cylinder_caps_split_from_side(seeding):
 # invariants
 
 
-MESHES = {
-    "icosphere": lambda: from_trimesh(trimesh.creation.icosphere(subdivisions=3), "icosphere"),
-    "annulus": lambda: from_trimesh(trimesh.creation.annulus(r_min=0.3, r_max=1.0, height=0.4, sections=40),
-                                    "annulus"),
-    "capsule": lambda: from_trimesh(trimesh.creation.capsule(height=1.0, radius=0.4, count=[24, 24]), "capsule"),
-    "jittered": lambda: grid_cube(8, 0.35, seed=5),
-}
 
 
 @pytest.mark.parametrize("mesh", sorted(MESHES))
@@ -210,7 +133,7 @@ def test_fit_proxies_is_area_weighted_mean_and_energy_formula():
 
 
 def test_one_proxy_on_closed_surface_is_a_unit_vector():
-    topo = box(1)
+    topo = box_topology(1)
     P = vsa.fit_proxies(topo, np.zeros(len(topo.F), dtype=np.int64))
     assert np.linalg.norm(P[0]) == pytest.approx(1.0)
 
@@ -229,7 +152,7 @@ def test_several_components_each_get_a_proxy():
 
 
 def test_enforce_connectivity_splits_or_hands_over_fragments():
-    topo = box(3)
+    topo = box_topology(3)
     side = cube_side(topo)
     # opposite sides share a label: a disconnected patch of two equal pieces -> two patches
     labels = np.where(side == 1, 0, side)
