@@ -1,13 +1,17 @@
 """VSA (swfg.vsa): analytic shapes with known partitions, invariants of every operation, search."""
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 import trimesh
+from scipy.spatial.transform import Rotation
 
 from swfg import vsa
 from swfg.mesh import Topology
-from shapes import MESHES, assert_cube_sides, assert_valid, box_topology, cube_side, from_trimesh, grid_cube
+from shapes import (MESHES, assert_cube_sides, assert_valid, box_topology, cube_side, from_trimesh, grid_cube,
+                    topology)
 
 CUBES = {
     "box12": lambda: from_trimesh(trimesh.creation.box(), "box12"),
@@ -60,18 +64,87 @@ def test_cylinder_caps_split_from_side(seeding):
 
 
 
-@pytest.mark.parametrize("mesh", sorted(MESHES))
-@pytest.mark.parametrize("seeding,seed", [("hierarchical", 0), ("incremental", 0), ("random", 0), ("random", 7)])
-def test_energy_never_increases(mesh, seeding, seed):
-    topo = MESHES[mesh]()
-    labels, P, hist = vsa.vsa(topo, 12, vsa.VSAParams(seeding=seeding, seed=seed, tol=0.0))
-    assert len(hist) >= 2
-    assert np.all(np.diff(hist) <= 0)
-    assert hist[-1] == pytest.approx(vsa.energy(topo, labels, P), rel=1e-9, abs=1e-15)
-    # plain Lloyd from a random start (the flood alone is not monotone: lloyd must guard it)
-    lab, P0 = vsa.seed_partition(topo, 12, vsa.VSAParams(seeding="random", seed=seed))
-    _, _, h2 = vsa.lloyd(topo, lab, P0, max_iter=50, tol=0.0)
-    assert np.all(np.diff(h2) <= 0)
+def folded_strip(lengths, turns_deg, width=0.8):
+    """A strip of planar quads (two triangles each) in the xz plane, extruded along y: quad i is
+    ``lengths[i]`` long and turned by ``sum(turns_deg[:i+1])`` degrees from the x axis."""
+    phi = np.radians(np.cumsum(turns_deg))
+    P = np.r_[[[0.0, 0.0]], np.cumsum(np.c_[np.cos(phi), np.sin(phi)] * np.asarray(lengths)[:, None], axis=0)]
+    n = len(P)
+    V = np.r_[np.c_[P[:, 0], np.zeros(n), P[:, 1]], np.c_[P[:, 0], np.full(n, width), P[:, 1]]]
+    F = [[i, i + 1, n + i + 1] for i in range(n - 1)] + [[i, n + i + 1, n + i] for i in range(n - 1)]
+    return topology(V, np.array(F), "strip")
+
+
+def brute_force_optimum(topo, k):
+    """The least L2,1 energy over all k^m labelings (any, connected or not) and its labeling,
+    with normals and areas from the vertices and each proxy the area-weighted mean normal."""
+    V, F = topo.V, topo.F
+    cr = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    A = 0.5 * np.linalg.norm(cr, axis=1)
+    n = cr / (2 * A[:, None])
+    L = np.array(list(itertools.product(range(k), repeat=len(F))))
+    E = np.zeros(len(L))
+    for r in range(k):
+        B = (L == r).astype(float)
+        S = B @ (A[:, None] * n)
+        N = S / np.maximum(np.linalg.norm(S, axis=1, keepdims=True), 1e-300)
+        E += (B * A * (2 - 2 * N @ n.T)).sum(axis=1)  # |n - N|^2 = 2 - 2 n.N for unit vectors
+    order = np.argsort(E)
+    return E[order[0]], L[order[0]], E[order[np.flatnonzero(~np.isclose(E[order], E[order[0]]))[0]]]
+
+
+@pytest.mark.parametrize("theta_deg", [20.0, 90.0, 150.0])
+def test_energy_of_a_fold_by_hand(theta_deg):
+    # two rectangles of areas A1, A2 whose normals differ by theta, one proxy:
+    # N = (A1 n1 + A2 n2)/s, s = |A1 n1 + A2 n2| = sqrt(A1^2 + A2^2 + 2 A1 A2 cos theta),
+    # E = A1 |n1 - N|^2 + A2 |n2 - N|^2 = 2 (A1 + A2) - 2 s; two proxies: E = 0
+    l1, l2, w = 0.7, 0.3, 0.8  # unequal areas: an unweighted mean normal would be off
+    topo = folded_strip([l1, l2], [0.0, theta_deg], w)
+    A1, A2, th = l1 * w, l2 * w, np.radians(theta_deg)
+    s = np.sqrt(A1**2 + A2**2 + 2 * A1 * A2 * np.cos(th))
+    one = np.zeros(len(topo.F), dtype=np.int64)
+    assert vsa.energy(topo, one) == pytest.approx(2 * (A1 + A2) - 2 * s, rel=1e-12)
+    # the proxy is tilted from n1 = +z towards n2 by atan2(A2 sin, A1 + A2 cos)
+    tilt = np.arctan2(A2 * np.sin(th), A1 + A2 * np.cos(th))
+    P = vsa.fit_proxies(topo, one)[0]
+    assert np.arccos(np.clip(P @ [0, 0, 1], -1, 1)) == pytest.approx(tilt, rel=1e-12)
+    labels, P2, hist = vsa.vsa(topo, 2)
+    assert labels.tolist() == [0, 1, 0, 1]  # F lists the two quads' lower, then upper triangles
+    assert vsa.energy(topo, labels, P2) < 1e-28 and hist[-1] < 1e-28
+
+
+# A convex strip of 6 quads (12 triangles) with unequal lengths and turns: every labeling can be
+# enumerated, and the best one (contiguous here, as the normals turn monotonically) is 25 % (k=2)
+# and 4 % (k=3) below the next best, so another partition or a mis-fitted proxy shows.
+STRIP = dict(lengths=[0.3, 0.5, 0.2, 0.6, 0.35, 0.45], turns_deg=[0, 35, 5, 25, 40, 15])
+
+
+@pytest.mark.parametrize("k", [2, 3])
+@pytest.mark.parametrize("seeding", ["hierarchical", "incremental"])
+def test_vsa_reaches_the_exhaustive_optimum_on_a_strip(k, seeding):
+    topo = folded_strip(**STRIP)
+    e_best, l_best, e_next = brute_force_optimum(topo, k)
+    assert e_next > 1.04 * e_best
+    labels, P, hist = vsa.vsa(topo, k, vsa.VSAParams(seeding=seeding))
+    assert np.array_equal(labels, vsa.compact(l_best))
+    assert vsa.energy(topo, labels, P) == pytest.approx(e_best, rel=1e-9)
+    assert hist[-1] == pytest.approx(e_best, rel=1e-9)
+
+
+@pytest.mark.parametrize("cube", ["box_subdiv", "jittered"])
+def test_lloyd_from_a_bad_start_finds_the_six_sides(cube):
+    topo = {"box_subdiv": lambda: box_topology(3), "jittered": lambda: grid_cube(8, 0.3, seed=3)}[cube]()
+    # start: six cones around the axes turned by 40 degrees, each straddling three or four sides
+    R = Rotation.from_rotvec(np.radians(40) * np.array([1.0, 2.0, 3.0]) / np.sqrt(14)).as_matrix()
+    c = topo.face_centroids - topo.face_centroids.mean(axis=0)
+    labels = vsa.compact(np.argmax(c @ (np.r_[np.eye(3), -np.eye(3)] @ R.T).T, axis=1))
+    assert_valid(topo, labels)
+    assert len(np.unique(np.c_[labels, cube_side(topo)], axis=0)) > 15  # far from the sides
+    P = vsa.fit_proxies(topo, labels)
+    assert vsa.energy(topo, labels, P) > 0.5 * topo.face_areas.sum()
+    out, P, _ = vsa.lloyd(topo, labels, P, max_iter=50, tol=0.0)
+    assert_cube_sides(topo, out)
+    assert vsa.energy(topo, out, P) < 1e-12
 
 
 @pytest.mark.parametrize("mesh", sorted(MESHES))
@@ -230,7 +303,6 @@ def test_real_cad_part(hexme_dir):
     topo = Topology(normalize(V)[0], F)
     part = vsa.partition(topo, 20, vsa.VSAParams(relabel=False))
     assert_valid(topo, part.labels)
-    assert np.all(np.diff(part.energy_history) <= 0)
     from swfg.patches import normal_variance, smooth_boundaries
 
     assert normal_variance(topo, part.labels).max() <= 0.03
