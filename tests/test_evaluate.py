@@ -10,7 +10,7 @@ from swfg import groundtruth
 from swfg import wireframe as wfm
 from swfg.evaluate import evaluate
 from swfg.io import write_mesh
-from swfg.mesh import load_mesh
+from swfg.mesh import load_mesh, normalize
 from shapes import box_mesh, sharp_wireframe
 
 
@@ -20,10 +20,17 @@ def cli(*argv) -> int:
     return main([str(a) for a in argv])
 
 
+def cube():
+    """A subdivided cube, normalised: its coordinates (multiples of 1/(4√3)) are not float32
+    values, so a float32 round trip shows."""
+    V, F = box_mesh(2)
+    return normalize(V)[0], F
+
+
 @pytest.fixture()
 def files(tmp_path):
-    """A subdivided cube as PLY (read back, as the workflow does) and its sharp-edge wireframe."""
-    V, F = box_mesh(2)
+    """The cube written as PLY and read back (as the workflow does), and its sharp-edge wireframe."""
+    V, F = cube()
     mesh = write_mesh(tmp_path / "cube.ply", V, F)
     V, F, _ = load_mesh(mesh, repair=False)
     wf, topo = sharp_wireframe(V, F)
@@ -50,7 +57,9 @@ def test_cli_writes_metrics_and_reconstruction(files):
     Vr, Fr, _ = load_mesh(recon, repair=False)
     assert np.array_equal(Fr, F)
     ids = wf.vertex_ids()
-    assert np.allclose(Vr[ids], V[ids], atol=1e-6)  # PLY stores float32
+    # wireframe vertices are pinned and PLY keeps float64: bit for bit the mesh before any file
+    V0 = cube()[0]
+    assert np.array_equal(V, V0) and np.array_equal(Vr[ids], V0[ids])
 
 
 def test_cli_with_ground_truth_and_forced_method(files):
