@@ -14,8 +14,6 @@ from swfg.mesh import Topology
 from shapes import topology
 
 
-
-
 def torus_mesh(R=1.0, r=0.35, nu=200, nv=50):
     """Parametric torus, (nu*nv*2) triangles; returns V, F, u-angle, v-angle per vertex."""
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, nu, endpoint=False),
@@ -92,7 +90,9 @@ def test_normal_refinement_helps_on_irregular_mesh(cylinder):
     V = cylinder.V
     side = (np.hypot(V[:, 0], V[:, 1]) > 0.999) & (V[:, 2] > 0.3) & (V[:, 2] < 2.7)
     err = [np.abs(curvature(cylinder, refine_normal=rf).k_max[side] - 1).max() for rf in (False, True)]
-    assert err[1] <= err[0]
+    # the README's numbers (measured: 1.47 % without, 0.28 % with the refinement)
+    assert err[0] == pytest.approx(0.015, abs=0.001)
+    assert err[1] < 0.003
 
 
 def test_extremality_of_a_cubic_height_field():
