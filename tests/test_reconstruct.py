@@ -96,21 +96,58 @@ def test_every_mesh_edge_as_wireframe_reproduces_any_mesh():
         assert hausdorff(V, F, r) < 1e-9
 
 
-def test_deleting_curves_never_lowers_hausdorff(polyhedron):
+def test_deleting_a_polyhedron_curve_bends_a_region(polyhedron):
+    # with all sharp edges the reconstruction is exact (above), so any curve missing must show
     name, V, F, wf, topo = polyhedron
-    h_full = hausdorff(V, F, reconstruct(V, F, wf, "cycles", topo=topo))
-    rng = np.random.default_rng(0)
     for i in range(len(wf.curves)):
         fewer = Wireframe([c for j, c in enumerate(wf.curves) if j != i])
         h = hausdorff(V, F, reconstruct(V, F, fewer, "cycles", topo=topo))
-        assert h >= h_full - 1e-12
         assert h > 1e-3, f"{name}: dropping curve {i} should bend a region"
-    # several curves at once (random subsets)
-    for _ in range(3):
-        keep = rng.random(len(wf.curves)) < 0.5
-        keep[0] = True
-        sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
-        assert hausdorff(V, F, reconstruct(V, F, sub, "cycles", topo=topo)) >= h_full - 1e-12
+
+
+def sphere_grid(n_meridians, ring_z=()):
+    """UV sphere (radius 0.5, 32 x 32) with ``n_meridians`` evenly spaced pole-to-pole meridians
+    and the latitude rings nearest the heights ``ring_z``: nested wireframes on a curved surface,
+    where no wireframe reconstructs exactly, so supersets and subsets really differ."""
+    tm = trimesh.creation.uv_sphere(radius=0.5, count=[32, 32])
+    V, F, _ = validate(tm.vertices, tm.faces, "uv sphere")
+    topo = Topology(V, F)
+    lon = np.arctan2(V[:, 1], V[:, 0])
+    on = np.abs(V[:, 2]) > 0.5 - 1e-9  # the poles
+    for phi in 2 * np.pi * np.arange(n_meridians) / n_meridians:
+        on = on | (np.abs(np.angle(np.exp(1j * (lon - phi)))) < 1e-6)
+    a, b = topo.edges.T
+    on_edge = on[a] & on[b]
+    heights = np.unique(V[:, 2])
+    for z in ring_z:
+        ring = V[:, 2] == heights[np.argmin(np.abs(heights - z))]
+        on_edge |= ring[a] & ring[b]
+    return V, F, Wireframe(classify_sharp(curves_from_edges(topo.edges[on_edge]), topo)), topo
+
+
+@pytest.mark.parametrize("method", ["cycles", "smooth"])
+def test_more_curves_on_a_sphere_reconstruct_closer(method):
+    # each wireframe contains the one before; every step pins a new set of vertices and must cut the
+    # Hausdorff by a fifth at least (measured: cycles 0.187, 0.135, 0.041, 0.012; smooth 0.090,
+    # 0.026, 0.0047, 0.0015), which a reconstruction ignoring some pinned vertices would not
+    hs = []
+    for n_mer, rings in [(4, ()), (4, (0.0,)), (8, (0.0,)), (16, (0.0, 0.35, -0.35))]:
+        V, F, wf, topo = sphere_grid(n_mer, rings)
+        hs.append(hausdorff(V, F, reconstruct(V, F, wf, method, topo=topo)))
+    assert all(h_sub > 1.2 * h_sup for h_sub, h_sup in zip(hs, hs[1:])), hs
+
+
+def test_deleting_any_curve_on_a_sphere_raises_hausdorff():
+    # 8 meridians and the equator: 24 curves, every one bounds two regions; without it they merge
+    # into one that the fair surface spans less well (measured: +12 % to +226 %)
+    V, F, wf, topo = sphere_grid(8, (0.0,))
+    assert len(wf.curves) == 24
+    h_full = hausdorff(V, F, reconstruct(V, F, wf, "cycles", topo=topo))
+    assert h_full > 0.01  # a curved surface: not exact
+    for i in range(len(wf.curves)):
+        fewer = Wireframe([c for j, c in enumerate(wf.curves) if j != i])
+        h = hausdorff(V, F, reconstruct(V, F, fewer, "cycles", topo=topo))
+        assert h > 1.1 * h_full, f"curve {i}: {h} vs {h_full}"
 
 
 def test_single_loop_on_closed_solid_is_na():
