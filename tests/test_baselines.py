@@ -12,6 +12,8 @@ from swfg import wireframe as wfm
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.mesh import Topology, load_mesh, normalize, validate
 
+FILLET = 0.1  # rounded cube: unit box, fillet radius
+
 
 def _norm(V, F):
     V, F, _ = validate(V, F)
@@ -32,10 +34,27 @@ def rcube():
     with gmsh_session() as g:
         g.model.occ.addBox(0, 0, 0, 1, 1, 1)
         g.model.occ.synchronize()
-        g.model.occ.fillet([1], [c for _, c in g.model.getEntities(1)], [0.1])
+        g.model.occ.fillet([1], [c for _, c in g.model.getEntities(1)], [FILLET])
         g.model.occ.synchronize()
         cm = mesh_current_model(g, 20000)
     return _norm(cm.V, cm.F)
+
+
+@pytest.fixture(scope="module")
+def cylinder():
+    """gmsh cylinder, radius 1, height 3: normalised by the diagonal sqrt(17)."""
+    with gmsh_session() as g:
+        g.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1.0)
+        g.model.occ.synchronize()
+        cm = mesh_current_model(g, 20000)
+    return _norm(cm.V, cm.F)
+
+
+@pytest.fixture(scope="module")
+def ellipsoid():
+    """Ellipsoid with semi-axes 1, 0.7, 0.45 (icosphere(5) scaled), normalised."""
+    s = trimesh.creation.icosphere(5)
+    return _norm(s.vertices * [1.0, 0.7, 0.45], s.faces)
 
 
 @pytest.fixture(scope="module")
@@ -75,9 +94,30 @@ def test_dihedral_cube(cube):
         P = V[c.vertices]
         assert np.linalg.norm(P[-1] - P[0]) == pytest.approx(side, rel=1e-6)
         assert np.linalg.norm(np.diff(P, axis=0), axis=1).sum() == pytest.approx(side, rel=1e-6)
+    assert wf.stats["total_length"] == pytest.approx(12 * side, rel=1e-9)
     assert_valid_wireframe(wf, V, F)
     assert wf.params["angle_deg"] == 30.0 and wf.timing["total_s"] > 0
     assert wf.stats["sharp_ratio"] == 1.0
+
+
+def test_dihedral_cylinder_is_its_two_rims(cylinder):
+    # the side's facets meet at a few degrees, the rims at 90: exactly two closed sharp curves, one
+    # in each cap's plane, each a polygon inscribed in the rim circle (length 2 pi r / diagonal;
+    # measured 1.1e-4 shorter, a polygon of ~117 sides)
+    V, F = cylinder
+    diag = np.sqrt(17.0)
+    wf = dihedral.extract(V, F)
+    assert len(wf.curves) == 2 and all(c.closed and c.sharp for c in wf.curves)
+    z = sorted(float(V[c.vertices, 2].mean()) for c in wf.curves)
+    assert z == pytest.approx([V[:, 2].min(), V[:, 2].max()], abs=1e-15)  # the two caps' planes
+    for c in wf.curves:
+        P = V[c.vertices]
+        assert np.ptp(P[:, 2]) < 1e-15
+        # on the circle (normalised by the polygon's bounding box, which is 1e-5 off the circle's)
+        assert np.hypot(P[:, 0], P[:, 1]) == pytest.approx(1 / diag, rel=5e-5)
+        length = np.linalg.norm(np.diff(P, axis=0), axis=1).sum()
+        assert length == pytest.approx(2 * np.pi / diag, rel=3e-4)
+    assert_valid_wireframe(wf, V, F)
 
 
 def test_dihedral_sphere_and_threshold(sphere, cube):
@@ -129,7 +169,6 @@ def test_crest_rounded_cube(rcube, tmp_path):
     assert len(wfm.obj_path(wfm.write_obj(wf, V, tmp_path / "c.wire.obj")).entities) == len(wf.curves)
     assert wf.method == "crest"
     assert_valid_wireframe(wf, V, F)
-    assert len(wf.curves) >= 12
     assert not any(c.sharp for c in wf.curves)  # fillets are smooth
     assert wf.stats["n_lines_kept"] <= wf.stats["n_lines_traced"]
     with_points = [c for c in wf.curves if c.points is not None]
@@ -139,10 +178,44 @@ def test_crest_rounded_cube(rcube, tmp_path):
     for c in with_points:
         d = np.linalg.norm(c.points[:, None, :] - V[c.vertices][None], axis=2).min(axis=1)
         assert d.max() <= h
-    # the fillet ridges total about 12 fillets' straight length (one or two lines per fillet)
-    side = 1 / np.sqrt(3)
-    straight = 12 * side * 0.8
-    assert wf.stats["total_length"] > 0.8 * straight
+    # every curve runs on a fillet (none on the flat faces), and along each of the 12 fillets'
+    # straight parts (0.8 of the unit edge) the curves leave no gap longer than 2 edge lengths.
+    # On a fillet of constant curvature the crest sits where the fitted k_max peaks, about 23
+    # degrees in from each flat face: two lines per fillet (measured total 2.22 straight lengths)
+    X = V * np.sqrt(3) + 0.5  # back to the unit box
+    P = np.concatenate([X[c.vertices] for c in wf.curves])
+    inner = (P > FILLET + h) & (P < 1 - FILLET - h)
+    assert not (inner.sum(axis=1) >= 2).any()  # a point beside no fillet is on a flat face
+    hb = h * np.sqrt(3)
+    for axis in range(3):
+        o = [i for i in range(3) if i != axis]
+        for c0 in (FILLET, 1 - FILLET):
+            for c1 in (FILLET, 1 - FILLET):
+                on = (np.abs(P[:, o[0]] - c0) <= FILLET + hb) & (np.abs(P[:, o[1]] - c1) <= FILLET + hb) \
+                    & ((P[:, o[0]] - c0) * (0.5 - c0) <= hb) & ((P[:, o[1]] - c1) * (0.5 - c1) <= hb)
+                bins = np.arange(FILLET, 1 - FILLET + 1e-9, 2 * hb)
+                assert (np.histogram(P[on, axis], bins)[0] > 0).all(), (axis, c0, c1)
+    straight = 12 * (1 - 2 * FILLET) / np.sqrt(3)
+    assert 1.8 * straight < wf.stats["total_length"] < 2.6 * straight
+
+
+def test_crest_ellipsoid_is_its_middle_ellipse(ellipsoid):
+    # semi-axes 1 > 0.7 > 0.45: the surface is most curved across the ellipse through the two
+    # largest axes, the one ridge line that survives the filter: exactly one closed curve in the
+    # plane z = 0 whose length is that ellipse's perimeter (Ramanujan; measured 0.01 % off in
+    # projection; the mesh-edge chain zigzags within half an edge of the plane)
+    V, F = ellipsoid
+    diag = 2 * np.sqrt(1 + 0.7**2 + 0.45**2)
+    a, b = 1 / diag, 0.7 / diag
+    perimeter = np.pi * (3 * (a + b) - np.sqrt((3 * a + b) * (a + 3 * b)))
+    wf = crest.extract(V, F)
+    assert len(wf.curves) == 1 and wf.curves[0].closed
+    P = V[wf.curves[0].vertices]
+    h = Topology(V, F).edge_lengths.mean()
+    assert np.abs(P[:, 2]).max() < 0.5 * h
+    P[:, 2] = 0
+    assert np.linalg.norm(np.diff(P, axis=0), axis=1).sum() == pytest.approx(perimeter, rel=2e-3)
+    assert_valid_wireframe(wf, V, F)
 
 
 def test_crest_sphere_and_filters(sphere, rcube):
