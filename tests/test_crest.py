@@ -211,3 +211,22 @@ def test_simple_path():
     assert _simple_path([5, 6, 7, 5, 5], True).tolist() == [5, 6, 7, 5]
     assert _simple_path([5, 6, 7, 8, 5], True).tolist() == [5, 6, 7, 8, 5]
     assert _simple_path([5, 6, 5], True).tolist() == [5, 6]
+
+
+def test_union_of_patch_interiors_equals_one_pass_per_patch(rcube):
+    # README / swfg.pipeline.features: crest lines of every patch interior (faces with no edge on a
+    # patch boundary) come from one call over their union. Check against one call per interior.
+    from swfg.merge import patch_boundary_mask
+
+    topo, c = rcube
+    cen = topo.face_centroids
+    labels = (cen[:, 0] < 0.45).astype(int) + 2 * (cen[:, 1] < 0.55) + 4 * (cen[:, 2] < 0.3)
+    strip = patch_boundary_mask(topo, labels)[topo.face_edges].any(axis=1)
+    union = crest_lines(topo, c, faces=~strip)
+    apart = [ln for k in range(8) for ln in crest_lines(topo, c, faces=(labels == k) & ~strip)]
+
+    def key(lines):  # a line as its kind and its set of points, whatever its direction or start
+        return sorted((ln.kind, tuple(sorted(map(tuple, np.round(ln.points, 12))))) for ln in lines)
+
+    assert len(union) == len(apart) > len(crest_lines(topo, c, faces=~strip & (labels == 0)))
+    assert key(union) == key(apart)
