@@ -49,7 +49,7 @@ class VSAParams:
         (worst patches split first); None splits until every patch is below alpha.
     relabel : (§3.3.1 c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
     smooth : run Alg. 1 at the end (the pipeline normally calls
-        :func:`swfg.patches.smooth_boundaries` itself, after feature extraction).
+        :func:`swfg.patches.smooth_boundaries` itself, before feature extraction).
     fragment_frac : a disconnected fragment smaller than this fraction of its patch's area is
         handed to a neighbour; larger fragments become patches of their own.
     n0, step, n_max, search_tol, patience : the search (Fig. 6): n = n0, n0+step, ... up to n_max,
