@@ -230,7 +230,7 @@ def table3(df, p):
     return (out, fmt, "Table 3: extraction wall time (the extraction call only: imports and I/O "
             "excluded; for SWFG including the patch-count search, whose share is shown), our "
             "triangle counts, CPU % (CPU time / wall time of the job process, "
-            "100 % = one core busy; the paper's CPU % is of its whole machine) and peak RSS of "
+            "100 % = one core busy; the paper does not say what its CPU % is a share of) and peak RSS of "
             "the job process, beside the paper's Table 3 for SWFG (other methods: paper_table3). "
             "Timings are from a shared 2-core machine and indicative only.")
 
