@@ -11,21 +11,10 @@ from swfg.mesh import Topology, validate
 from swfg.metrics import surface_distance
 from swfg.reconstruct import choose_method, cut_regions, reconstruct, split_vertices, wire_edge_ids
 from swfg.wireframe import Curve, Wireframe, classify_sharp, curves_from_edges
+from shapes import box_mesh, sharp_wireframe, subdivided
 
 # --------------------------------------------------------------------------------------------
-# shapes (also imported by test_evaluate / test_metrics)
-
-
-def subdivided(tm, k=3):
-    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
-    for _ in range(k):
-        V, F = trimesh.remesh.subdivide(V, F)
-    V, F, _ = validate(V, F, "shape")
-    return V, F
-
-
-def box(k=3):
-    return subdivided(trimesh.creation.box(), k)
+# shapes
 
 
 def prism(k=3):
@@ -46,18 +35,11 @@ def l_block(n=2500):
     return validate(V, F, "l-block")[:2]
 
 
-def sharp_wireframe(V, F, angle=30.0):
-    """All mesh edges with |dihedral| ≥ angle, chained, flagged sharp/non-sharp."""
-    topo = Topology(V, F)
-    E = topo.edges[np.abs(np.degrees(topo.dihedral)) >= angle]
-    return Wireframe(classify_sharp(curves_from_edges(E), topo)), topo
-
-
 def hausdorff(V, F, r):
     return surface_distance(V, F, r.V, r.F, samples_per_face=4)["hausdorff"]
 
 
-POLYHEDRA = {"cube": box, "prism": prism, "l-block": l_block}
+POLYHEDRA = {"cube": box_mesh, "prism": prism, "l-block": l_block}
 
 
 @pytest.fixture(scope="module", params=list(POLYHEDRA))
@@ -114,26 +96,63 @@ def test_every_mesh_edge_as_wireframe_reproduces_any_mesh():
         assert hausdorff(V, F, r) < 1e-9
 
 
-def test_deleting_curves_never_lowers_hausdorff(polyhedron):
+def test_deleting_a_polyhedron_curve_bends_a_region(polyhedron):
+    # with all sharp edges the reconstruction is exact (above), so any curve missing must show
     name, V, F, wf, topo = polyhedron
-    h_full = hausdorff(V, F, reconstruct(V, F, wf, "cycles", topo=topo))
-    rng = np.random.default_rng(0)
     for i in range(len(wf.curves)):
         fewer = Wireframe([c for j, c in enumerate(wf.curves) if j != i])
         h = hausdorff(V, F, reconstruct(V, F, fewer, "cycles", topo=topo))
-        assert h >= h_full - 1e-12
         assert h > 1e-3, f"{name}: dropping curve {i} should bend a region"
-    # several curves at once (random subsets)
-    for _ in range(3):
-        keep = rng.random(len(wf.curves)) < 0.5
-        keep[0] = True
-        sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
-        assert hausdorff(V, F, reconstruct(V, F, sub, "cycles", topo=topo)) >= h_full - 1e-12
+
+
+def sphere_grid(n_meridians, ring_z=()):
+    """UV sphere (radius 0.5, 32 x 32) with ``n_meridians`` evenly spaced pole-to-pole meridians
+    and the latitude rings nearest the heights ``ring_z``: nested wireframes on a curved surface,
+    where no wireframe reconstructs exactly, so supersets and subsets really differ."""
+    tm = trimesh.creation.uv_sphere(radius=0.5, count=[32, 32])
+    V, F, _ = validate(tm.vertices, tm.faces, "uv sphere")
+    topo = Topology(V, F)
+    lon = np.arctan2(V[:, 1], V[:, 0])
+    on = np.abs(V[:, 2]) > 0.5 - 1e-9  # the poles
+    for phi in 2 * np.pi * np.arange(n_meridians) / n_meridians:
+        on = on | (np.abs(np.angle(np.exp(1j * (lon - phi)))) < 1e-6)
+    a, b = topo.edges.T
+    on_edge = on[a] & on[b]
+    heights = np.unique(V[:, 2])
+    for z in ring_z:
+        ring = V[:, 2] == heights[np.argmin(np.abs(heights - z))]
+        on_edge |= ring[a] & ring[b]
+    return V, F, Wireframe(classify_sharp(curves_from_edges(topo.edges[on_edge]), topo)), topo
+
+
+@pytest.mark.parametrize("method", ["cycles", "smooth"])
+def test_more_curves_on_a_sphere_reconstruct_closer(method):
+    # each wireframe contains the one before; every step pins a new set of vertices and must cut the
+    # Hausdorff by a fifth at least (measured: cycles 0.187, 0.135, 0.041, 0.012; smooth 0.090,
+    # 0.026, 0.0047, 0.0015), which a reconstruction ignoring some pinned vertices would not
+    hs = []
+    for n_mer, rings in [(4, ()), (4, (0.0,)), (8, (0.0,)), (16, (0.0, 0.35, -0.35))]:
+        V, F, wf, topo = sphere_grid(n_mer, rings)
+        hs.append(hausdorff(V, F, reconstruct(V, F, wf, method, topo=topo)))
+    assert all(h_sub > 1.2 * h_sup for h_sub, h_sup in zip(hs, hs[1:])), hs
+
+
+def test_deleting_any_curve_on_a_sphere_raises_hausdorff():
+    # 8 meridians and the equator: 24 curves, every one bounds two regions; without it they merge
+    # into one that the fair surface spans less well (measured: +12 % to +226 %)
+    V, F, wf, topo = sphere_grid(8, (0.0,))
+    assert len(wf.curves) == 24
+    h_full = hausdorff(V, F, reconstruct(V, F, wf, "cycles", topo=topo))
+    assert h_full > 0.01  # a curved surface: not exact
+    for i in range(len(wf.curves)):
+        fewer = Wireframe([c for j, c in enumerate(wf.curves) if j != i])
+        h = hausdorff(V, F, reconstruct(V, F, fewer, "cycles", topo=topo))
+        assert h > 1.1 * h_full, f"curve {i}: {h} vs {h_full}"
 
 
 def test_single_loop_on_closed_solid_is_na():
     """One face's boundary loop cannot describe a cube: the other five faces fold onto it."""
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     top = [c for c in wf.curves if np.allclose(V[c.vertices, 2], V[:, 2].max())]
     assert len(top) == 4
@@ -149,7 +168,7 @@ def test_single_loop_on_closed_solid_is_na():
 @pytest.mark.parametrize("shape", ["cube", "sphere"])
 def test_moving_non_wireframe_vertices_changes_nothing(method, shape):
     if shape == "cube":
-        V, F = box(3)
+        V, F = box_mesh(3)
         wf, _ = sharp_wireframe(V, F)
     else:
         V, F, wf, _ = sphere_with_meridians()
@@ -196,7 +215,7 @@ def test_cycles_regions_are_independent_smooth_couples_them():
 
 
 def test_smooth_equals_cycles_when_every_curve_is_sharp():
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     assert all(c.sharp for c in wf.curves)
     a, b = reconstruct(V, F, wf, "cycles", topo=topo), reconstruct(V, F, wf, "smooth", topo=topo)
@@ -206,7 +225,7 @@ def test_smooth_equals_cycles_when_every_curve_is_sharp():
 def test_auto_follows_sharp_ratio():
     V, F, wf, topo = sphere_with_meridians()
     assert reconstruct(V, F, wf, "auto", topo=topo).method == "smooth"  # ratio 0
-    Vb, Fb = box(1)
+    Vb, Fb = box_mesh(1)
     wfb, tb = sharp_wireframe(Vb, Fb)
     assert reconstruct(Vb, Fb, wfb, topo=tb).method == "cycles"  # ratio 1
     c = [Curve([0, 1], sharp=s) for s in (True, False, False, False)]  # ratio 0.25
@@ -228,7 +247,7 @@ def test_split_vertices_duplicates_only_along_cuts():
 
 
 def test_component_without_wireframe_is_na():
-    V, F = box(2)
+    V, F = box_mesh(2)
     V2, F2 = np.r_[V, V + [3.0, 0, 0]], np.r_[F, F + len(V)]
     wf, topo = sharp_wireframe(V, F)  # curves on the first box only
     r = reconstruct(V2, F2, wf)
@@ -237,13 +256,13 @@ def test_component_without_wireframe_is_na():
 
 
 def test_empty_wireframe_is_na():
-    V, F = box(1)
+    V, F = box_mesh(1)
     r = reconstruct(V, F, Wireframe([]))
     assert r.status == "na" and r.reason == "empty wireframe" and r.V is None
 
 
 def test_curve_off_mesh_edges_raises():
-    V, F = box(1)
+    V, F = box_mesh(1)
     topo = Topology(V, F)
     a, b = 0, int(np.setdiff1d(np.arange(len(V)), np.r_[topo.one_ring(0), 0])[0])
     with pytest.raises(ValueError, match="not joined by a mesh edge"):
@@ -257,7 +276,7 @@ def test_curve_off_mesh_edges_raises():
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.booleans(), min_size=12, max_size=12), st.sampled_from(["cycles", "smooth"]))
 def test_any_subset_of_cube_curves_gives_surface_through_its_curves_or_na(keep, method):
-    V, F = box(2)
+    V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
     sub = Wireframe([c for c, k in zip(wf.curves, keep) if k])
     r = reconstruct(V, F, sub, method, topo=topo)
