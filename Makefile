@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= all
 
-.PHONY: reproduce test bench lint clean
+.PHONY: reproduce test test-browser test-slurm bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,12 @@ reproduce: $(STAMP)
 # pytest exits 5 when it collects nothing; that must fail CI, and it does (any non-zero fails make).
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# The headless-browser check of `swfg view` pages (Debian's chromium; installed when missing).
+test-browser: $(STAMP)
+	command -v chromium >/dev/null || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; }
+	command -v chromium >/dev/null
+	$(BIN)/python -m pytest -q -m browser tests/test_view.py
 
 bench: $(STAMP)
 	$(BIN)/python -m bench.run $(TOPICS)

@@ -1,4 +1,4 @@
-"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg datasets``."""
+"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg view``, ``swfg datasets``."""
 from __future__ import annotations
 
 import argparse
@@ -9,7 +9,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="swfg", description="Shape Aware Wireframe Generation for Meshes")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    from . import evaluate, pipeline
+    from . import evaluate, pipeline, view
 
     p = sub.add_parser("extract", help="extract a wireframe from a mesh or CAD file")
     pipeline.add_extract_args(p)
@@ -18,6 +18,10 @@ def main(argv=None) -> int:
     p = sub.add_parser("evaluate", help="reconstruct a surface from a wireframe and measure it")
     evaluate.add_evaluate_args(p)
     p.set_defaults(func=evaluate.cli_evaluate)
+
+    p = sub.add_parser("view", help="write a self-contained interactive 3D HTML page of a wireframe")
+    view.add_view_args(p)
+    p.set_defaults(func=view.cli_view)
 
     p = sub.add_parser("datasets", help="list or build mesh sets (same as python -m swfg.datasets)",
                        add_help=False)
