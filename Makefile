@@ -30,6 +30,19 @@ test-browser: $(STAMP)
 	command -v chromium >/dev/null
 	$(BIN)/python -m pytest -q -m browser tests/test_view.py
 
+# A real SLURM run: Debian's slurm + munge (installed when missing), a one-node cluster on this
+# machine (tests/slurm/start.sh, idempotent), the executor plugin, then tests/test_slurm.py only.
+SLURM_STAMP := $(VENV)/.slurm-installed
+$(SLURM_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet -e ".[test,slurm]"
+	touch $@
+
+test-slurm: $(SLURM_STAMP)
+	command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v munged >/dev/null || \
+	  { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends slurmctld slurmd slurm-client munge; }
+	bash tests/slurm/start.sh
+	SWFG_REQUIRE_SLURM=1 $(BIN)/python -m pytest -q -m slurm tests/test_slurm.py
+
 bench: $(STAMP)
 	$(BIN)/python -m bench.run $(TOPICS)
 
