@@ -30,9 +30,9 @@ def _missing() -> str | None:
     if shutil.which("sinfo") is None:
         return "no SLURM here (sinfo not found; make test-slurm installs and starts one)"
     try:
-        proc = subprocess.run(["sinfo", "-h", "-o", "%a"], capture_output=True, text=True, timeout=20)
+        proc = subprocess.run(["sinfo", "-h", "-o", "%a"], capture_output=True, text=True, timeout=8)
     except subprocess.TimeoutExpired:
-        return "sinfo did not answer within 20 s"
+        return "sinfo did not answer within 8 s"
     if proc.returncode != 0 or "up" not in proc.stdout:
         return f"sinfo found no partition that is up: {(proc.stderr or proc.stdout).strip()[:200]}"
     try:
