@@ -41,7 +41,8 @@ def _polyline(V, curves) -> np.ndarray:
 
 
 def _patch_colorscale(k: int):
-    """Discrete plotly colour scale: label i (of k) gets swfg.render.patch_colors' colour i."""
+    """Discrete plotly colour scale: with cmin -0.5 and cmax k - 0.5, label i lands in the middle
+    of band i, which has swfg.render.patch_colors' colour i."""
     from .render import patch_colors
 
     rgb = np.round(patch_colors(np.arange(k)) * 255).astype(int)
@@ -81,7 +82,7 @@ def figure(V, F, wf, labels=None, title: str | None = None, decimals: int = 5):
             raise ValueError(f"patch labels have shape {labels.shape}, the mesh has {len(F)} faces")
         k = int(labels.max()) + 1 if len(labels) else 1
         mesh.update(intensity=labels.astype(_index_dtype(k)), intensitymode="cell",
-                    colorscale=_patch_colorscale(k), cmin=0, cmax=k, showscale=False,
+                    colorscale=_patch_colorscale(k), cmin=-0.5, cmax=k - 0.5, showscale=False,
                     name=f"{k} patches ({len(F)} triangles)")
     traces = [go.Mesh3d(**mesh)]
     # lift the curves off the surface (see LIFT); vertex normals of the mesh itself

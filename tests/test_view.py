@@ -79,6 +79,9 @@ def test_patch_colours_and_bad_labels():
     mesh = figure(V, F, wf, labels=labels).data[0]
     assert mesh.intensitymode == "cell" and np.array_equal(np.asarray(mesh.intensity), labels)
     assert mesh.color is None and len({c for _, c in mesh.colorscale}) == 2
+    # label i sits in the middle of colour band i
+    pos = (np.arange(2) - mesh.cmin) / (mesh.cmax - mesh.cmin)
+    assert np.allclose(pos, [0.25, 0.75])
     with pytest.raises(ValueError, match="patch labels have shape"):
         figure(V, F, wf, labels=labels[:-1])
 
