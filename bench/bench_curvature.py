@@ -35,14 +35,20 @@ def _stages(V, F):
         "curvature_crest_cpu_s": best_cpu(curv_crest),
         "curvature_only_prebuilt_s": best_of(lambda: curvature(pre)),
         "curvature_crest_prebuilt_s": best_of(lambda: curv_crest(pre)),
-        "dihedral_s": best_of(lambda: dihedral.extract(V, F)),
-        "dihedral_cpu_s": best_cpu(lambda: dihedral.extract(V, F)),
-        "dihedral_prebuilt_s": best_of(lambda: dihedral.extract(V, F, topo=pre)),
-        "crest_baseline_s": best_of(lambda: crest_baseline.extract(V, F), repeat=3),
+        "dihedral_s": best_of(lambda: run_method(dihedral, V, F)),
+        "dihedral_cpu_s": best_cpu(lambda: run_method(dihedral, V, F)),
+        "dihedral_prebuilt_s": best_of(lambda: run_method(dihedral, V, F, pre)),
+        "crest_baseline_s": best_of(lambda: run_method(crest_baseline, V, F), repeat=3),
         "n_crest_lines": len(curv_crest(pre)),
-        "n_dihedral_curves": len(dihedral.extract(V, F, topo=pre).curves),
+        "n_dihedral_curves": len(run_method(dihedral, V, F, pre).curves),
     }
     return {k: (round(v, 4) if isinstance(v, float) else v) for k, v in out.items()}
+
+
+def run_method(module, V, F, topo=None):
+    from swfg.methods import run
+
+    return run(f"{module.__name__}:extract", V, F, topo=topo).wireframe
 
 
 def run() -> dict:

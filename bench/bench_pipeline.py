@@ -2,7 +2,7 @@
 paper's Table 1 patch count fixed (no search), one fresh interpreter per model so each peak RSS
 is that model's own.
 
-Bars: whole extraction (``swfg.pipeline.extract_full`` from (V, F), topology included) ≤ 1.5 s,
+Bars: whole extraction (``swfg.methods.run`` of SWFG from (V, F), topology included) ≤ 1.5 s,
 peak RSS ≤ 300 MB (the paper's SWFG: 3.8–4.4 s and 180–260 MB on 48k–60k triangles). The child
 runs one small warm-up extraction first so numba's on-disk cache is loaded, as it is in any run
 after the first; the warm-up is included in the peak RSS. CPU time is reported beside wall time
@@ -23,14 +23,14 @@ _CHILD = r"""
 import json, resource, time
 import numpy as np
 from swfg.mesh import load_mesh
-from swfg.pipeline import extract_full
+from swfg.methods import run
 V, F, _ = load_mesh({path!r}, repair=False)
 import trimesh
 from swfg.mesh import normalize
 ico = trimesh.creation.icosphere(3)
-extract_full(normalize(np.asarray(ico.vertices))[0], np.asarray(ico.faces), {{"n_patches": 4}})  # warm-up
+run("swfg.pipeline:extract", normalize(np.asarray(ico.vertices))[0], np.asarray(ico.faces), {{"n_patches": 4}})  # warm-up
 t, c = time.perf_counter(), time.process_time()
-wf, labels, part = extract_full(V, F, {{"n_patches": {n}}})
+wf = run("swfg.pipeline:extract", V, F, {{"n_patches": {n}}}).wireframe
 wall, cpu = time.perf_counter() - t, time.process_time() - c
 print(json.dumps({{"wall_s": wall, "cpu_s": cpu, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
                   "triangles": int(len(F)), "n_patches": int(wf.stats["n_patches"]),
@@ -57,7 +57,7 @@ def run(models=None) -> dict:
     rss = [r["peak_rss_mb"] for r in per_model.values()]
     return {
         "topic": "pipeline",
-        "what": "SWFG extract_full, fixed n = paper Table 1, stand-ins at ~50k triangles, warm numba cache",
+        "what": "SWFG (swfg.methods.run), fixed n = paper Table 1, stand-ins at ~50k triangles, warm numba cache",
         "n_triangles_target": N_TRIANGLES,
         "models": per_model,
         "max_wall_s": max(walls),

@@ -22,8 +22,9 @@ BARS = {"lloyd_30_wall_s": 0.5, "search_wall_s": 10.0, "peak_rss_mb": 300.0}
 def _measure(path: str) -> dict:
     import numpy as np
 
-    from swfg import patches, vsa
+    from swfg import patches, search, vsa
     from swfg.mesh import Topology
+    from swfg.search import Candidate, SearchParams
 
     data = np.load(path)
     V, F = data["V"], data["F"]
@@ -51,21 +52,31 @@ def _measure(path: str) -> dict:
     raw, P, hist = vsa.vsa(topo, 50, params)
     vsa_s = time.perf_counter() - t
     t = time.perf_counter()
-    post = patches.postprocess(topo, raw, params)
+    post = patches.postprocess(topo, raw)
     post_s = time.perf_counter() - t
     t = time.perf_counter()
     smooth = patches.smooth_boundaries(topo, post)
     smooth_s = time.perf_counter() - t
 
-    # the search with its defaults; the default objective (L2,1 energy of the partition) costs ~1 ms
+    # the search's patches with its defaults; the objective here is the L2,1 energy of each
+    # candidate's patches (~1 ms; SWFG's Hausdorff objective and features are measured elsewhere)
+    def build(n, warm):
+        r, lab = patches.patches(topo, n, params, init_labels=warm)
+        return Candidate(n=n, raw=r, labels=lab, curves=[], stats={}, stages={})
+
+    def patch_search(sp):
+        chosen, curve, _ = search.search(build, search.energy_objective(topo), sp, search.grid(sp, 1, len(F)))
+        return chosen, curve
+
+    sp = SearchParams()
     t, c = time.perf_counter(), time.process_time()
-    part = vsa.partition(topo, None, params)
+    chosen, curve = patch_search(sp)
     search_s = time.perf_counter() - t
     search_cpu = time.process_time() - c
 
     # worst case: an objective that never settles runs n0, n0+step, ..., n_max
     t, c = time.perf_counter(), time.process_time()
-    full = vsa.partition(topo, None, vsa.VSAParams(search_tol=0.0))
+    _, full_curve = patch_search(SearchParams(tol=0.0))
     full_s, full_cpu = time.perf_counter() - t, time.process_time() - c
 
     return {
@@ -76,12 +87,12 @@ def _measure(path: str) -> dict:
         "postprocess_wall_s": post_s, "patches_after_postprocess": int(post.max() + 1),
         "smooth_wall_s": smooth_s, "patches_after_smoothing": int(smooth.max() + 1),
         "search_wall_s": search_s, "search_cpu_s": search_cpu,
-        "search_cpu_per_step_s": search_cpu / len(part.search_curve),
-        "search_steps": len(part.search_curve), "search_n0": params.n0, "search_step": params.step,
-        "search_chosen_n": part.n_proxies, "search_patches": part.n_patches,
-        "search_curve": [[int(n), float(v)] for n, v in part.search_curve],
+        "search_cpu_per_step_s": search_cpu / len(curve),
+        "search_steps": len(curve), "search_n0": sp.n0, "search_step": sp.step,
+        "search_chosen_n": chosen.n, "search_patches": int(chosen.labels.max() + 1),
+        "search_curve": [[int(n), float(v)] for n, v in curve],
         "search_to_n_max_wall_s": full_s, "search_to_n_max_cpu_s": full_cpu,
-        "search_to_n_max_steps": len(full.search_curve),
+        "search_to_n_max_steps": len(full_curve),
         "peak_rss_mb": peak_rss_mb(),
     }
 

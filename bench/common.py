@@ -70,7 +70,7 @@ def warm_numba_cache() -> None:
     in_subprocess(
         "import json, numpy as np, trimesh\n"
         "from swfg.mesh import normalize\n"
-        "from swfg.pipeline import extract_full\n"
+        "from swfg.methods import run\n"
         "ico = trimesh.creation.icosphere(3)\n"
-        "extract_full(normalize(np.asarray(ico.vertices))[0], np.asarray(ico.faces), {'n_patches': 4})\n"
+        "run('swfg.pipeline:extract', normalize(np.asarray(ico.vertices))[0], np.asarray(ico.faces), {'n_patches': 4})\n"
         "print(json.dumps({}))\n")

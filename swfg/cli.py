@@ -1,4 +1,4 @@
-"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg datasets``.
+"""The ``swfg`` command: ``swfg extract``, ``swfg evaluate``, ``swfg view``, ``swfg datasets``.
 
 ``extract`` and ``evaluate`` do their work in a child process (:mod:`swfg.process`), so that
 Ctrl-C or SIGTERM stops them within a fraction of a second even inside compiled code, with a
@@ -214,6 +214,10 @@ def build_parser() -> argparse.ArgumentParser:
     add_extract_args(p).set_defaults(func=cli_extract)
     p = sub.add_parser("evaluate", help="reconstruct a surface from a wireframe and measure it")
     add_evaluate_args(p).set_defaults(func=cli_evaluate)
+    from . import view
+
+    p = sub.add_parser("view", help="write a self-contained interactive 3D HTML page of a wireframe")
+    view.add_view_args(p).set_defaults(func=view.cli_view)
     p = sub.add_parser("datasets", help="list or build mesh sets (same as python -m swfg.datasets)",
                        add_help=False)
     p.add_argument("rest", nargs=argparse.REMAINDER)

@@ -112,7 +112,7 @@ def test_dihedral_cylinder_is_its_two_rims(cylinder):
     # measured 1.1e-4 shorter, a polygon of ~117 sides)
     V, F = cylinder
     diag = np.sqrt(17.0)
-    wf = dihedral.extract(V, F)
+    wf = _run(dihedral, V, F)
     assert len(wf.curves) == 2 and all(c.closed and c.sharp for c in wf.curves)
     z = sorted(float(V[c.vertices, 2].mean()) for c in wf.curves)
     assert z == pytest.approx([V[:, 2].min(), V[:, 2].max()], abs=1e-15)  # the two caps' planes
@@ -214,7 +214,7 @@ def test_crest_ellipsoid_is_its_middle_ellipse(ellipsoid):
     diag = 2 * np.sqrt(1 + 0.7**2 + 0.45**2)
     a, b = 1 / diag, 0.7 / diag
     perimeter = np.pi * (3 * (a + b) - np.sqrt((3 * a + b) * (a + 3 * b)))
-    wf = crest.extract(V, F)
+    wf = _run(crest, V, F)
     assert len(wf.curves) == 1 and wf.curves[0].closed
     P = V[wf.curves[0].vertices]
     h = Topology(V, F).edge_lengths.mean()

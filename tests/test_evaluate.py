@@ -77,11 +77,11 @@ def test_cli_with_ground_truth_and_forced_method(files):
         assert g["f1@0.01"] == 1.0 and g["precision@0.02"] == 1.0 and g["chamfer"] == 0.0
 
 
-def test_cli_refuses_a_wireframe_of_another_mesh(files, capsys):
+def test_cli_refuses_a_wireframe_of_another_mesh(files, capfd):
     d, mesh, wire, V, F, wf = files
     other = write_mesh(d / "other.ply", V * 1.5, F)
     assert cli("evaluate", other, wire, "-o", d / "m.json") == 2
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err
     assert "another mesh" in err and "other.ply" in err
     assert not (d / "m.json").exists()
 

@@ -118,9 +118,9 @@ def test_bounded_separation_splits_worst_first_up_to_the_cap(cap):
 
 def test_separation_factor_bounds_partition():
     topo = MESHES["icosphere"]()
-    free = vsa.partition(topo, 4, vsa.VSAParams(alpha=0.01, separation_factor=None))
-    capped = vsa.partition(topo, 4, vsa.VSAParams(alpha=0.01, separation_factor=1.5))
-    assert free.n_patches > 6 and capped.n_patches <= 6
+    free = patches.patches(topo, 4, params=patches.PatchParams(alpha=0.01, separation_factor=None))[1]
+    capped = patches.patches(topo, 4, params=patches.PatchParams(alpha=0.01, separation_factor=1.5))[1]
+    assert free.max() + 1 > 6 and capped.max() + 1 <= 6
 
 
 # --------------------------------------------------------------------------------------------
@@ -152,7 +152,7 @@ def test_relabel_returns_misassigned_boundary_triangles():
 @pytest.mark.parametrize("mesh", sorted(MESHES))
 def test_relabel_keeps_patches_connected_and_lowers_eq3(mesh):
     topo = MESHES[mesh]()
-    labels, _, _ = vsa.vsa(topo, 10, vsa.VSAParams(seeding="random", seed=2, max_iter=2))
+    labels, _, _ = vsa.vsa(topo, 10, vsa.VSAParams(seeding="random", max_iter=2), seed=2)
     P = vsa.fit_proxies(topo, labels)
     out = patches.relabel_boundaries(topo, labels)
     assert_valid(topo, out)
@@ -179,7 +179,7 @@ def test_relabel_keeps_patches_connected_and_lowers_eq3(mesh):
 @pytest.mark.parametrize("mesh", sorted(MESHES))
 def test_smoothing_leaves_no_sawtooth(mesh):
     topo = MESHES[mesh]()
-    labels, _, _ = vsa.vsa(topo, 12, vsa.VSAParams(seeding="random", seed=1, max_iter=3))
+    labels, _, _ = vsa.vsa(topo, 12, vsa.VSAParams(seeding="random", max_iter=3), seed=1)
     out = patches.smooth_boundaries(topo, labels)
     assert_valid(topo, out)
     assert len(sawtooth_faces(topo, out)) == 0
@@ -220,15 +220,8 @@ def test_random_labels_connectivity_and_smoothing(seed, k, mesh):
 _SMALL = [from_trimesh(trimesh.creation.icosphere(subdivisions=2), "icosphere2"), plane(14, seed=7)]
 
 
-def test_partition_with_smoothing():
+def test_patches_then_smoothing():
     topo = MESHES["capsule"]()
-    part = vsa.partition(topo, 10, vsa.VSAParams(smooth=True))
-    assert_valid(topo, part.labels)
-    assert len(sawtooth_faces(topo, part.labels)) == 0
-
-
-def test_smooth_boundaries_is_exposed_in_vsa():
-    topo = plane(20, seed=1)
-    labels = vsa.enforce_connectivity(topo, (topo.face_centroids[:, 0] > 0.5 + 0.05 *
-                                             np.sin(40 * topo.face_centroids[:, 1])).astype(np.int64))
-    assert np.array_equal(vsa.smooth_boundaries(topo, labels), patches.smooth_boundaries(topo, labels))
+    labels = patches.smooth_boundaries(topo, patches.patches(topo, 10)[1])
+    assert_valid(topo, labels)
+    assert len(sawtooth_faces(topo, labels)) == 0

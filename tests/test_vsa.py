@@ -8,7 +8,7 @@ import pytest
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from swfg import vsa
+from swfg import patches, vsa
 from swfg.mesh import Topology
 from shapes import (MESHES, assert_cube_sides, assert_valid, box_topology, cube_side, from_trimesh, grid_cube,
                     topology)
@@ -30,17 +30,17 @@ CUBES = {
                          + [("random", s) for s in range(5)])
 def test_cube_six_faces_zero_error(mesh, seeding, seed):
     topo = CUBES[mesh]()
-    params = vsa.VSAParams(seeding=seeding, seed=seed)
-    labels, P, hist = vsa.vsa(topo, 6, params)
+    params = vsa.VSAParams(seeding=seeding)
+    labels, P, hist = vsa.vsa(topo, 6, params, seed=seed)
     assert_valid(topo, labels)
     assert_cube_sides(topo, labels)
     assert vsa.energy(topo, labels, P) < 1e-12
     assert hist[-1] < 1e-12
     # the whole SWFG partition keeps the six sides (nothing to merge, split or relabel)
-    part = vsa.partition(topo, 6, params)
-    assert_cube_sides(topo, part.labels)
-    assert part.n_patches == 6 and part.n_proxies == 6
-    assert np.allclose(np.abs(part.proxies).max(axis=1), 1.0)
+    _, final = patches.patches(topo, 6, params, seed=seed)
+    assert_cube_sides(topo, final)
+    assert final.max() + 1 == 6
+    assert np.allclose(np.abs(vsa.fit_proxies(topo, final)).max(axis=1), 1.0)
 
 
 @pytest.mark.parametrize("seeding", vsa.SEEDINGS)
@@ -50,7 +50,7 @@ def test_cylinder_caps_split_from_side(seeding):
     cap = np.where(nz > 0.99, 1, np.where(nz < -0.99, 2, 0))
     assert (cap == 0).any() and (cap == 1).any() and (cap == 2).any()
     for labels in (vsa.vsa(topo, 10, vsa.VSAParams(seeding=seeding))[0],
-                   vsa.partition(topo, 10, vsa.VSAParams(seeding=seeding)).labels):
+                   patches.patches(topo, 10, vsa.VSAParams(seeding=seeding))[1]):
         assert_valid(topo, labels)
         for c in (1, 2):
             lab = np.unique(labels[cap == c])
@@ -150,8 +150,8 @@ def test_lloyd_from_a_bad_start_finds_the_six_sides(cube):
 @pytest.mark.parametrize("mesh", sorted(MESHES))
 def test_every_operation_keeps_patches_connected(mesh):
     topo = MESHES[mesh]()
-    params = vsa.VSAParams(seeding="random", seed=3)
-    labels, P = vsa.seed_partition(topo, 8, params)
+    params = vsa.VSAParams(seeding="random")
+    labels, P = vsa.seed_partition(topo, 8, params, seed=3)
     assert_valid(topo, labels)
     for _ in range(5):
         labels, P, _ = vsa.lloyd_step(topo, labels, P)
@@ -168,26 +168,25 @@ def test_every_operation_keeps_patches_connected(mesh):
     labels, P = vsa.merge(topo, labels, int(a), int(b))
     assert_valid(topo, labels)
     assert len(P) == 12
-    part = vsa.partition(topo, 12, params)
-    assert_valid(topo, part.labels)
-    assert len(part.proxies) == part.n_patches
+    _, final = patches.patches(topo, 12, params, seed=3)
+    assert_valid(topo, final)
 
 
 def test_same_seed_same_labels():
     topo = MESHES["capsule"]()
     for seeding in vsa.SEEDINGS:
-        p = vsa.VSAParams(seeding=seeding, seed=11)
-        a, b = vsa.partition(topo, 9, p), vsa.partition(topo, 9, p)
-        assert np.array_equal(a.labels, b.labels)
-        assert a.energy_history == b.energy_history
-    r = [vsa.vsa(topo, 9, vsa.VSAParams(seeding="random", seed=s, max_teleports=0, max_iter=1))[0]
+        p = vsa.VSAParams(seeding=seeding)
+        a, b = vsa.vsa(topo, 9, p, seed=11), vsa.vsa(topo, 9, p, seed=11)
+        assert np.array_equal(a[0], b[0])
+        assert a[2] == b[2]
+    r = [vsa.vsa(topo, 9, vsa.VSAParams(seeding="random", max_teleports=0, max_iter=1), seed=s)[0]
          for s in (1, 2)]
     assert not np.array_equal(r[0], r[1])  # the seed matters
 
 
 def test_labels_ordered_by_first_face():
     topo = MESHES["icosphere"]()
-    labels = vsa.partition(topo, 10).labels
+    labels = patches.patches(topo, 10)[1]
     first = np.unique(labels, return_index=True)[1]
     assert np.all(np.diff(first) > 0)
     assert labels[0] == 0
@@ -244,55 +243,18 @@ def test_enforce_connectivity_splits_or_hands_over_fragments():
 
 def test_warm_start_and_bad_input():
     topo = MESHES["icosphere"]()
-    p8 = vsa.partition(topo, 8)
-    warm = vsa.vsa(topo, 14, init_labels=p8.labels)[0]
+    p8 = patches.patches(topo, 8)[1]
+    warm = vsa.vsa(topo, 14, init_labels=p8)[0]
     assert_valid(topo, warm)
     assert warm.max() + 1 == 14
-    fewer = vsa.vsa(topo, 4, init_labels=p8.labels)[0]
+    fewer = vsa.vsa(topo, 4, init_labels=p8)[0]
     assert fewer.max() + 1 == 4
     with pytest.raises(ValueError, match="shape"):
-        vsa.partition(topo, 8, init_labels=np.zeros(3, dtype=int))
+        vsa.vsa(topo, 8, init_labels=np.zeros(3, dtype=int))
     with pytest.raises(ValueError, match="proxies"):
-        vsa.partition(topo, len(topo.F) + 1)
+        vsa.vsa(topo, len(topo.F) + 1)
     with pytest.raises(ValueError, match="seeding"):
         vsa.VSAParams(seeding="nope")
-
-
-# --------------------------------------------------------------------------------------------
-# patch-count search (Fig. 6)
-
-
-def test_search_stops_when_objective_is_stable():
-    topo = MESHES["capsule"]()
-    values = iter([10.0, 5.0, 3.0, 2.99, 2.985, 1.0, 1.0])
-    calls = []
-
-    def objective(labels):
-        assert_valid(topo, labels)
-        calls.append(labels.max() + 1)
-        return next(values)
-
-    params = vsa.VSAParams(n0=6, step=3, n_max=40, search_tol=0.02, patience=2)
-    part = vsa.partition(topo, None, params, objective=objective)
-    assert [n for n, _ in part.search_curve] == [6, 9, 12, 15, 18]
-    assert [v for _, v in part.search_curve] == [10.0, 5.0, 3.0, 2.99, 2.985]
-    assert part.n_proxies == 12  # the first n after which the objective is stable
-    assert_valid(topo, part.labels)
-    assert part.n_patches == part.labels.max() + 1
-
-
-def test_search_default_objective_and_n_max():
-    topo = MESHES["annulus"]()
-    params = vsa.VSAParams(n0=4, step=4, n_max=16, search_tol=1e-9, patience=1)
-    part = vsa.partition(topo, None, params)
-    ns = [n for n, _ in part.search_curve]
-    assert ns[0] == 4 and ns[-1] <= 16 and np.all(np.diff(ns) == 4)
-    assert part.n_proxies in ns
-    assert_valid(topo, part.labels)
-    # a mesh smaller than n0 still gets a partition (n clamped to the face count)
-    tiny = CUBES["box12"]()
-    part = vsa.partition(tiny, None, vsa.VSAParams(n0=20))
-    assert part.search_curve[0][0] == 12 and part.n_patches == 6  # coplanar pairs merged
 
 
 @pytest.mark.shared
@@ -301,9 +263,7 @@ def test_real_cad_part(hexme_dir):
 
     V, F, _ = load_mesh(hexme_dir / "i01o_m1.step", 6000)
     topo = Topology(normalize(V)[0], F)
-    part = vsa.partition(topo, 20, vsa.VSAParams(relabel=False))
-    assert_valid(topo, part.labels)
-    from swfg.patches import normal_variance, smooth_boundaries
-
-    assert normal_variance(topo, part.labels).max() <= 0.03
-    assert_valid(topo, smooth_boundaries(topo, part.labels))
+    _, final = patches.patches(topo, 20, params=patches.PatchParams(relabel=False, separation_factor=None))
+    assert_valid(topo, final)
+    assert patches.normal_variance(topo, final).max() <= 0.03
+    assert_valid(topo, patches.smooth_boundaries(topo, final))

@@ -1,6 +1,8 @@
-"""The real workflow end to end on two small meshes, one of them broken, in a temp directory:
-tables hold the good model's numbers and N.A. for the broken one; a rerun does nothing;
-touching one mesh reruns only that model's jobs and the aggregates; the report builds."""
+"""The real workflow end to end, in temp directories: two small meshes, one of them broken
+(tables hold the good model's numbers and N.A. for the broken one; a rerun does nothing; touching
+one mesh reruns only that model's jobs and the aggregates; the report builds); a folder of real
+CAD parts where every cell succeeds; a toy method added from a file of its own; a misspelled
+parameter stopping the run before any job."""
 from __future__ import annotations
 
 import json
@@ -35,12 +37,16 @@ def _box(n=6):
     return np.asarray(m.vertices), np.asarray(m.faces)
 
 
-def snakemake(workdir, *args, timeout=300):
+def snakemake(workdir, *args, timeout=300, ok=True, env=None):
     cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory",
            str(workdir), "--configfile", str(workdir / "config.yaml"),
            "--profile", str(ROOT / "workflow" / "profiles" / "default"), *args]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-5000:]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=workdir,
+                          env=None if env is None else {**os.environ, **env})
+    if ok:
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-5000:]
+    else:
+        assert proc.returncode != 0, proc.stdout[-3000:]
     return proc.stdout + proc.stderr
 
 
@@ -71,8 +77,11 @@ def test_tables_have_good_numbers_and_na_for_broken(run):
     t2 = _table(work, "table2_distance")
     for method, label in (("swfg", "SWFG"), ("dihedral", "Dihedral"), ("crest", "Crest lines")):
         rec = json.loads((work / "results" / "metrics" / method / "good.json").read_text())
-        assert rec["status"] in ("ok", "na"), rec
-        if rec["status"] == "ok":
+        if method == "crest":  # a box has no crest line: an empty wireframe, N.A. with that reason
+            assert rec["status"] == "na" and "no wireframe vertex" in rec["reason"], rec
+            assert t2.loc["good", f"{label} Hausdorff"] == "N.A."
+        else:
+            assert rec["status"] == "ok", rec
             assert float(t2.loc["good", f"{label} Hausdorff"]) == pytest.approx(rec["hausdorff"])
             assert float(t2.loc["good", f"{label} RMS"]) == pytest.approx(rec["rms"])
         assert t2.loc["broken", f"{label} Hausdorff"] == "N.A."
@@ -156,35 +165,96 @@ def test_slurm_profile_dry_run_resolves(tmp_path):
 
 
 def test_lint_reports_only_conda_advice():
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint", "json"], capture_output=True,
                           text=True, timeout=120, cwd=ROOT)
-    out = proc.stdout + proc.stderr
-    titles = re.findall(r"^    \* (.+?):?$", out, flags=re.M)
-    assert titles or "Lints for" not in out  # the lint blocks were parsed
+    lints = json.loads(proc.stdout)
+    found = [(k, x["title"]) for k, group in lints.items() if isinstance(group, dict)
+             for items in group.values() for x in items] + \
+            [(k, x["title"]) for k, group in lints.items() if isinstance(group, list) for x in group]
     # the project's environment is its .venv (pyproject.toml), not per-rule conda envs
-    assert all(t.startswith("Specify a conda environment") for t in titles), titles
+    assert [t for _, t in found if not t.startswith("Specify a conda environment")] == []
 
 
-def test_config_lists_every_method_parameter():
-    """config/config.yaml spells out every parameter of each method (and nothing unknown)."""
-    import dataclasses
-
+def test_config_states_only_what_differs_from_the_library_defaults():
     import yaml
 
-    from baselines.crest import CrestParams
-    from baselines.dihedral import DihedralParams
-    from swfg.pipeline import SWFGParams
+    from swfg.harness.config import check_methods
+    from swfg.params import from_dict, nest, to_dict
 
-    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"]
-    # n_patches comes from fixed_patches; from_config fills the rest
-    for name, cls, implicit in (("swfg", SWFGParams, {"n_patches"}),
-                                ("dihedral", DihedralParams, set()),
-                                ("crest", CrestParams, set())):
-        known = {f.name for f in dataclasses.fields(cls)}
-        given = set(cfg[name]["params"]) | set(cfg[name].get("from_config", {})) | implicit
-        assert given == known, (name, sorted(known - given), sorted(given - known))
-        # the shipped config states the library defaults: change both together
-        defaults = {f.name: f.default for f in dataclasses.fields(cls)}
-        for k, v in cfg[name]["params"].items():
-            d = defaults[k]
-            assert (list(d) if isinstance(d, tuple) else d) == v, (name, k, v, d)
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    check_methods(cfg)  # every entry imports and every parameter is known
+    for name, m in cfg["methods"].items():
+        from swfg.methods import resolve
+
+        cls = resolve(m["entry"])[1]
+        defaults = to_dict(cls())
+
+        def same(given, default):
+            return all(same(v, default[k]) if isinstance(v, dict) else v == default[k] for k, v in given.items())
+
+        for k, v in nest(m.get("params") or {}).items():
+            assert not same({k: v}, defaults), (name, k, "equals the library default: drop it")
+        to_dict(from_dict(cls, m.get("params")))
+
+
+def test_misspelled_parameter_fails_before_any_job(tmp_path):
+    work = _plan_dir(tmp_path, {"methods": {"swfg": {"params": {"search": {"tool": 0.05}}}}})
+    out = snakemake(work, "-n", "--cores", "2", ok=False)
+    assert "unknown parameter(s) ['tool']" in out and "search.tol" in out
+    assert "rule mesh" not in out  # no job planned, let alone run
+
+
+TOY = """
+from dataclasses import dataclass
+
+import numpy as np
+
+from swfg.wireframe import Wireframe, curves_from_edges
+
+
+@dataclass
+class ToyParams:
+    angle_deg: float = 60.0
+
+
+def extract(V, F, params: ToyParams, topo) -> Wireframe:
+    sel = np.abs(topo.dihedral) >= np.radians(params.angle_deg)
+    return Wireframe(curves=curves_from_edges(topo.edges[sel]))
+"""
+
+
+def test_a_method_from_a_file_of_its_own_runs_through_the_dag(tmp_path):
+    (tmp_path / "toymethod.py").write_text(TOY)
+    work = _plan_dir(tmp_path, {"methods": {"toy": {"entry": "toymethod:extract", "label": "Toy",
+                                                    "params": {"angle_deg": 80.0}}},
+                                "figures": {"enabled": False}})
+    snakemake(work, "--cores", "2", "results/metrics/toy/m1.json", env={"PYTHONPATH": str(tmp_path)})
+    rec = json.loads((work / "results" / "metrics" / "toy" / "m1.json").read_text())
+    assert rec["status"] == "ok" and rec["hausdorff"] < 1e-6  # a box's 12 edges rebuild it
+    wire = json.loads((work / "results" / "wireframes" / "toy" / "m1.wire.json").read_text())
+    assert wire["params"] == {"angle_deg": 80.0} and wire["stats"]["n_curves"] == 12
+    assert all(c["sharp"] for c in wire["curves"])  # finished like every method: sharp flags
+
+
+@pytest.mark.shared
+def test_real_cad_folder_where_every_cell_succeeds(tmp_path, hexme_dir):
+    """Every job ok, so no column of summary.csv holds a reason: the tables and the report must
+    still come out (they did not, once)."""
+    parts = tmp_path / "parts"
+    parts.mkdir()
+    for name in ("i01o_m1.step", "s11o_cube_cyl.stp"):
+        (parts / name).symlink_to(hexme_dir / name)
+    cfg = {"meshsets": [{"type": "folder", "path": str(parts), "n_triangles": 3000}]}
+    (tmp_path / "config.yaml").write_text(json.dumps(cfg))
+    snakemake(tmp_path, "--cores", "2", timeout=900)
+    status = pd.read_csv(tmp_path / "results" / "tables" / "status.csv", comment="#", keep_default_na=False)
+    assert len(status) == 6 and set(status.Status) == {"ok"}, status
+    assert set(status.Reason) == {""}
+    t2 = _table(tmp_path, "table2_distance")
+    assert (t2[[c for c in t2.columns if "(paper)" not in c]] != "N.A.").all().all()
+    assert (t2[[c for c in t2.columns if "(paper)" in c]] == "N.A.").all().all()  # not the paper's meshes
+    gt = pd.read_csv(tmp_path / "results" / "tables" / "groundtruth.csv", comment="#", keep_default_na=False)
+    assert (gt["sharp F1@0.02"] != "N.A.").all()
+    snakemake(tmp_path, "--cores", "1", "--report", "results/report.html")
+    html = (tmp_path / "results" / "report.html").read_text(errors="replace")
+    assert "table2_distance" in html and "i01o_m1" in html
