@@ -28,6 +28,7 @@ include: "workflow/rules/reconstruct.smk"
 include: "workflow/rules/metrics.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/view.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -35,4 +36,5 @@ rule all:
     input:
         TABLE_FILES,
         FIGURE_FILES,
+        VIEW_FILES if config["figures"]["enabled"] else [],
     default_target: True

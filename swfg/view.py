@@ -162,7 +162,7 @@ def view_files(wire, out, mesh=None, patches=None, title: str | None = None) -> 
 
 
 def stage(job: dict) -> None:
-    """Workflow stage (``swfg.runner`` job): inputs wire, mesh (+ patches), output html."""
+    """Workflow job (:data:`swfg.harness.jobs.JOBS` ``view``): inputs wire, mesh (+ patches), output html."""
     i = job["input"]
     patches = i.get("patches") or None
     if isinstance(patches, list):  # the rule's input function gives [] or [path]

@@ -6,7 +6,6 @@ import os
 import shutil
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -113,7 +112,7 @@ def _extract_layout(tmp_path):
     return tmp_path / "box.wire.json", V, F
 
 
-def test_cli_finds_the_mesh_beside_the_wireframe(tmp_path, capsys):
+def test_cli_finds_the_mesh_beside_the_wireframe(tmp_path, capfd):
     wire, V, F = _extract_layout(tmp_path)
     assert main(["view", str(wire)]) == 0
     assert (tmp_path / "box.html").stat().st_size > 4_000_000
@@ -132,36 +131,37 @@ def test_cli_workflow_layout(tmp_path):
     assert (wire.parent / "box.html").exists()
 
 
-def test_cli_clear_errors(tmp_path, capsys):
+def test_cli_clear_errors(tmp_path, capfd):
     wire, V, F = _extract_layout(tmp_path)
     other = tmp_path / "other.ply"
     write_mesh(other, V * 1.01, F)
     assert main(["view", str(wire), "--mesh", str(other)]) == 2
-    err = capsys.readouterr().err
+    err = capfd.readouterr().err
     assert "made on another mesh" in err and "other.ply" in err
     (tmp_path / "box.mesh.ply").unlink()
     assert main(["view", str(wire)]) == 2
-    assert "box.mesh.ply does not exist; pass it with --mesh" in capsys.readouterr().err
+    assert "box.mesh.ply does not exist; pass it with --mesh" in capfd.readouterr().err
     assert not (tmp_path / "box.html").exists()
 
 
 def test_stage_under_the_runner(tmp_path):
-    """The workflow's view job: swfg.runner runs swfg.view:stage in a child; a failed extraction
-    gives an N.A. page instead."""
-    from swfg.runner import run
+    """The workflow's view job: swfg.harness runs it in a child; a failed extraction gives an
+    N.A. page instead."""
+    from swfg.harness.isolation import run
+    from swfg.harness.jobs import JOBS
 
     wire, V, F = _extract_layout(tmp_path)
     ok = tmp_path / "ok.record.json"
     write_json(ok, {"status": "ok"})
-    job = {"stage": "swfg.view:stage", "wildcards": {"method": "test", "model": "box"},
-           "input": {"mesh": str(tmp_path / "box.mesh.ply"), "record_extract": str(ok),
+    job = {"job": "view", "wildcards": {"method": "test", "model": "box"},
+           "input": {"mesh": str(tmp_path / "box.mesh.ply"), "record_mesh": str(ok), "record_extract": str(ok),
                      "wire": str(wire), "patches": []},
            "output": {"html": str(tmp_path / "v/box.html")}, "params": {},
            "log": str(tmp_path / "view.log"), "timeout_s": 120, "threads": 1}
-    assert run(job) == 0
+    assert run(job, JOBS["view"]) == 0
     assert "Plotly.newPlot" in (tmp_path / "v/box.html").read_text(), (tmp_path / "view.log").read_text()
     write_json(ok, {"status": "failed", "stage": "extract", "reason": "boom"})
-    assert run(job) == 0
+    assert run(job, JOBS["view"]) == 0
     page = (tmp_path / "v/box.html").read_text()
     assert "N.A." in page and "boom" in page
 
@@ -173,11 +173,7 @@ def test_view_rule(tmp_path):
     meshes = tmp_path / "meshes"
     write_mesh(meshes / "box.ply", V, F)
     (tmp_path / "config").symlink_to(ROOT / "config")  # workflow.basedir is the wrapper's folder
-    snakefile = tmp_path / "Snakefile"
-    snakefile.write_text(textwrap.dedent(f"""\
-        include: "{ROOT / 'Snakefile'}"
-        include: "{ROOT / 'workflow/rules/view.smk'}"
-        """))
+    snakefile = ROOT / "Snakefile"
     cmd = [sys.executable, "-m", "snakemake", "-s", str(snakefile), "--directory", str(tmp_path / "run"),
            "--cores", "2", "results/views/dihedral/box.html",
            "--config", f"meshsets=[{{type: folder, path: {meshes}}}]"]

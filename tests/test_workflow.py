@@ -125,8 +125,8 @@ def test_touch_reruns_only_that_model(run):
     assert {"mesh", "extract", "extract_with_patches", "evaluate", "collect_metrics",
             "tables", "figure_bars"} <= rules
     n_jobs = int(re.search(r"total\s+(\d+)", plan).group(1))
-    # mesh + 3 extract + 3 evaluate + 3 figures of good; collect, tables, bars, all
-    assert n_jobs == 14, plan[-2000:]
+    # mesh + 3 extract + 3 evaluate + 3 figures + 3 views of good; collect, tables, bars, all
+    assert n_jobs == 17, plan[-2000:]
 
 
 def test_report_builds(run):

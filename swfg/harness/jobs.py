@@ -156,6 +156,13 @@ def figure_bars(job: dict) -> None:
                   job["params"].get("labels"))
 
 
+def view(job: dict) -> None:
+    """The interactive 3D page of one wireframe (:func:`swfg.view.stage`)."""
+    from ..view import stage
+
+    stage(job)
+
+
 class Job(NamedTuple):
     """One row of :data:`JOBS`: the function; ``isolated`` (per-model: a failure becomes N.A.
     records) or not (an aggregate: a failure stops the run); the ``timeouts:`` config key of its
@@ -177,4 +184,5 @@ JOBS = {
     "figure_panel": Job(figure_panel, timeout="figures", upstream=("record_mesh", "record_extract")),
     "figure_methods": Job(figure_methods, timeout="figures", upstream=("record_mesh",)),
     "figure_bars": Job(figure_bars, isolated=False),
+    "view": Job(view, timeout="figures", upstream=("record_mesh", "record_extract")),
 }
