@@ -80,12 +80,13 @@ def write_together(files: dict) -> list[Path]:
 
 @contextlib.contextmanager
 def _lock(path: Path):
-    with open(path.parent / f"{temp_prefix(path)}lock", "a") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
+    """An exclusive lock on the folder of ``path`` (no lock file left behind)."""
+    fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def sha256(data: bytes | str) -> str:

@@ -61,7 +61,7 @@ def written(summary, tmp_path):
     outputs = {f"{n}_{f}": str(tmp_path / "tables" / f"{n}.{f}")
                for n in tables.TABLES for f in tables.TABLE_FORMATS}
     params = {"methods": METHODS, "labels": LABELS, "patch_methods": ["swfg"],
-              "meshsets": [{"type": "standins"}], "models": ["gear", "vase"], "taus": [0.01],
+              "meshsets": [{"type": "standins"}], "models": ["gear", "vase"], "standins": ["gear", "vase"], "taus": [0.01],
               "sharp_ratio_threshold": 0.3}
     tables.write_all(summary, outputs, params)
     return tmp_path / "tables"
@@ -153,3 +153,39 @@ def test_formatted_marks_missing_as_na():
     f = tables.formatted(df, {"a": "{:.2f}"})
     assert f["a"].tolist() == ["1.23", "N.A.", "N.A."]
     assert f["b"].tolist() == ["x", "N.A.", "z"]
+
+
+@pytest.mark.parametrize("statuses", [("ok", "ok"), ("na", "na"), ("failed", "failed"), ("ok", "failed")])
+def test_tables_job_for_every_mix_of_statuses(tmp_path, statuses):
+    """The real tables job on a summary written by the real collect job, for runs where every
+    cell is ok (the reason column all empty: pandas reads it back as float64), all N.A., all
+    failed and mixed; paper columns only for stand-in models."""
+    from swfg.harness import jobs
+    from swfg.tables import TABLE_FORMATS, TABLES
+
+    metrics, extracts = [], []
+    for model, status in zip(("gear", "part"), statuses):
+        m = tmp_path / "metrics" / "swfg" / f"{model}.json"
+        e = tmp_path / "wireframes" / "swfg" / f"{model}.record.json"
+        rec = {"status": status, "stage": "evaluate", "reason": "" if status == "ok" else "why",
+               "model": model, "method": "swfg", "n_faces": 100,
+               **({"hausdorff": 0.01, "rms": 0.001} if status == "ok" else {})}
+        write_json(m, rec)
+        write_json(e, {"status": "ok" if status != "failed" else "failed", "stage": "extract",
+                       "reason": "", "n_patches": 5, "n_proxies": 6, "n_faces": 100,
+                       "timing": {"wall_s": 1.0, "cpu_s": 1.0, "cpu_percent": 100.0, "peak_rss_mb": 10.0}})
+        metrics.append(str(m))
+        extracts.append(str(e))
+    summary = tmp_path / "summary.csv"
+    jobs.collect({"input": {"metrics": metrics, "extract_records": extracts}, "output": {"summary": str(summary)}})
+    outputs = {f"{n}_{f}": str(tmp_path / "tables" / f"{n}.{f}") for n in TABLES for f in TABLE_FORMATS}
+    params = {"methods": ["swfg"], "patch_methods": ["swfg"], "labels": {"swfg": "SWFG"},
+              "meshsets": [{"type": "standins"}, {"type": "folder", "path": "/x"}],
+              "models": ["gear", "part"], "standins": ["gear"], "taus": [0.01]}
+    jobs.tables({"input": {"summary": str(summary)}, "output": outputs, "params": params})
+    st = pd.read_csv(outputs["status_csv"], comment="#", keep_default_na=False).set_index("Model")
+    for model, status in zip(("gear", "part"), statuses):
+        assert st.loc[model, "Status"] == status
+        assert st.loc[model, "Reason"] == ("" if status == "ok" else "why")
+    t1 = pd.read_csv(outputs["table1_patches_csv"], comment="#", keep_default_na=False).set_index("Model")
+    assert t1.loc["gear", "Patches (paper)"] == "43" and t1.loc["part", "Patches (paper)"] == "N.A."

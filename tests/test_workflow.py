@@ -165,14 +165,15 @@ def test_slurm_profile_dry_run_resolves(tmp_path):
 
 
 def test_lint_reports_only_conda_advice():
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint", "json"], capture_output=True,
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], capture_output=True,
                           text=True, timeout=120, cwd=ROOT)
-    lints = json.loads(proc.stdout)
-    found = [(k, x["title"]) for k, group in lints.items() if isinstance(group, dict)
-             for items in group.values() for x in items] + \
-            [(k, x["title"]) for k, group in lints.items() if isinstance(group, list) for x in group]
-    # the project's environment is its .venv (pyproject.toml), not per-rule conda envs
-    assert [t for _, t in found if not t.startswith("Specify a conda environment")] == []
+    out = proc.stdout + proc.stderr
+    blocks = re.findall(r"^Lints for (.+?):$", out, flags=re.M)
+    titles = re.findall(r"^    \* (.+?):?$", out, flags=re.M)
+    # every rule has exactly the one lint this project accepts (its environment is the .venv of
+    # pyproject.toml, not per-rule conda envs); nothing parsed is a failure, not a pass
+    assert blocks and len(titles) == len(blocks), out[-2000:]
+    assert all(t.startswith("Specify a conda environment") for t in titles), titles
 
 
 def test_config_states_only_what_differs_from_the_library_defaults():
@@ -200,7 +201,7 @@ def test_config_states_only_what_differs_from_the_library_defaults():
 def test_misspelled_parameter_fails_before_any_job(tmp_path):
     work = _plan_dir(tmp_path, {"methods": {"swfg": {"params": {"search": {"tool": 0.05}}}}})
     out = snakemake(work, "-n", "--cores", "2", ok=False)
-    assert "unknown parameter(s) ['tool']" in out and "search.tol" in out
+    assert "method 'swfg'.search: unknown parameter(s) ['tool']" in out and "'tol'" in out
     assert "rule mesh" not in out  # no job planned, let alone run
 
 
