@@ -77,13 +77,9 @@ def test_tables_have_good_numbers_and_na_for_broken(run):
     t2 = _table(work, "table2_distance")
     for method, label in (("swfg", "SWFG"), ("dihedral", "Dihedral"), ("crest", "Crest lines")):
         rec = json.loads((work / "results" / "metrics" / method / "good.json").read_text())
-        if method == "crest":  # a box has no crest line: an empty wireframe, N.A. with that reason
-            assert rec["status"] == "na" and "no wireframe vertex" in rec["reason"], rec
-            assert t2.loc["good", f"{label} Hausdorff"] == "N.A."
-        else:
-            assert rec["status"] == "ok", rec
-            assert float(t2.loc["good", f"{label} Hausdorff"]) == pytest.approx(rec["hausdorff"])
-            assert float(t2.loc["good", f"{label} RMS"]) == pytest.approx(rec["rms"])
+        assert rec["status"] == "ok", rec  # every method, crest included, has numbers here
+        assert float(t2.loc["good", f"{label} Hausdorff"]) == pytest.approx(rec["hausdorff"])
+        assert float(t2.loc["good", f"{label} RMS"]) == pytest.approx(rec["rms"])
         assert t2.loc["broken", f"{label} Hausdorff"] == "N.A."
         broken = json.loads((work / "results" / "metrics" / method / "broken.json").read_text())
         assert broken["status"] == "failed" and broken["origin"] == "mesh"
