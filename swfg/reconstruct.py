@@ -27,12 +27,13 @@ Only the curves' vertex chains are used (not their optional exact ``points``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
 
+from .graph import unique_keys
 from .mesh import Topology
 
 METHODS = ("auto", "cycles", "smooth")
@@ -86,18 +87,23 @@ def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
         a curve vertex out of range or a consecutive pair that is not a mesh edge.
     """
     n = len(topo.V)
-    ids = []
+    curves = list(curves)
     for i, c in enumerate(curves):
         v = c.vertices
         if len(v) and (v.min() < 0 or v.max() >= n):
             raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
-        e = topo.edge_ids(c.edges) if len(v) > 1 else np.empty(0, np.int64)
-        if (e < 0).any():
-            k = int(np.flatnonzero(e < 0)[0])
-            raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not joined "
-                             f"by a mesh edge (curves must follow mesh edges)")
-        ids.append(e)
-    return np.unique(np.concatenate(ids)) if ids else np.empty(0, np.int64)
+    pairs = [c.edges for c in curves if len(c.vertices) > 1]
+    if not pairs:
+        return np.empty(0, np.int64)
+    e = topo.edge_ids(np.concatenate(pairs))  # one search for all curves (thousands at 1M)
+    if (e < 0).any():
+        for i, c in enumerate(curves):  # name the first curve with a non-edge pair
+            ec = topo.edge_ids(c.edges) if len(c.vertices) > 1 else np.empty(0, np.int64)
+            if (ec < 0).any():
+                k, v = int(np.flatnonzero(ec < 0)[0]), c.vertices
+                raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not "
+                                 f"joined by a mesh edge (curves must follow mesh edges)")
+    return unique_keys(e)
 
 
 def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
@@ -141,7 +147,7 @@ def split_vertices(F: np.ndarray, labels: np.ndarray, n: int):
     """
     r = int(labels.max()) + 1 if len(labels) else 1
     keys = F.astype(np.int64).ravel() * r + np.repeat(labels, 3)
-    uk, inv = np.unique(keys, return_inverse=True)
+    uk, inv = unique_keys(keys, return_inverse=True)
     v = uk // r
     first = np.r_[True, v[1:] != v[:-1]]
     new = np.where(first, v, n + np.cumsum(~first) - 1)
@@ -165,29 +171,67 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
 
     Returns
     -------
-    X : (n_split, 3) float64; rows of unreferenced vertices are NaN.
+    X : (n_split, 3) float64; pinned rows are ``X_pinned`` exactly; rows of unreferenced vertices
+    are NaN.
     """
+    Fs = np.asarray(Fs, dtype=np.int64)
     e = np.sort(Fs[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    key = np.unique(e[:, 0] * n_split + e[:, 1])
+    key = unique_keys(e[:, 0] * n_split + e[:, 1])
     a, b = key // n_split, key % n_split
-    A = sp.csr_matrix((np.ones(2 * len(key)), (np.r_[a, b], np.r_[b, a])), shape=(n_split, n_split))
-    d = np.asarray(A.sum(axis=1)).ravel()
-    L = (sp.diags(d) - A).tocsr()
-    Q = (L @ sp.diags(np.divide(1.0, d, out=np.zeros_like(d), where=d > 0)) @ L).tocsr()  # L = Lᵀ
-    used = d > 0
-    free = used & ~pinned
+    d = np.bincount(np.r_[a, b], minlength=n_split).astype(np.float64)
+    L = sp.csr_matrix((np.r_[-np.ones(2 * len(key)), d], (np.r_[a, b, np.arange(n_split)],
+                                                          np.r_[b, a, np.arange(n_split)])),
+                      shape=(n_split, n_split))
+    free = (d > 0) & ~pinned
     X = np.full((n_split, 3), np.nan)
     X[pinned] = X_pinned
-    fi, pi = np.flatnonzero(free), np.flatnonzero(pinned)
+    fi = np.flatnonzero(free)
     if len(fi):
-        Qf = Q[fi]
-        Qff = Qf[:, fi].tocsc()
-        rhs = -(Qf[:, pi] @ X_pinned)
-        # Q_ff is symmetric positive definite; SuperLU with a symmetric ordering factors it once
-        # for all three coordinates.
-        lu = splu(Qff, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
-        X[fi] = lu.solve(np.ascontiguousarray(rhs))
+        # Q_ff = L[f,:] D⁻¹ L[:,f] and Q_fp X_p = L[f,:] D⁻¹ (L X0) with X0 = X_p on pinned rows, 0
+        # elsewhere (L = Lᵀ): one product of the free rows, no slicing of Q's columns.
+        dinv = np.divide(1.0, d, out=np.zeros_like(d), where=d > 0)
+        Lf = L[fi]
+        X0 = np.zeros((n_split, 3))
+        X0[pinned] = X_pinned
+        rhs = -(Lf @ (dinv[:, None] * (L @ X0)))
+        Qff = Lf @ (Lf.multiply(dinv[None, :])).T.tocsr()
+        X[fi] = spd_solve(Qff, rhs)
     return X
+
+
+def spd_solve(Q, B) -> np.ndarray:
+    """``Q⁻¹ B`` for a sparse symmetric positive definite ``Q``, one factorisation for all columns.
+
+    MKL PARDISO's Cholesky (``mtype=2``, METIS ordering). Measured on the reduced fairing systems
+    of 1M-triangle meshes (475k-495k unknowns, one core): 5-6 s CPU and 1.0 GB, where SuperLU
+    took 13-29 s and 1.8 GB and cholespy's CHOLMOD (reference BLAS) 11-14 s; a block-diagonal
+    system (``cycles``) is faster in one factorisation than block by block (5.9 s vs 7.4 s).
+    PARDISO's factor is released before returning.
+
+    Parameters
+    ----------
+    Q : (k, k) scipy.sparse, symmetric positive definite (both triangles stored)
+    B : (k, r) float
+
+    Returns
+    -------
+    (k, r) float64
+    """
+    solver = _pardiso()
+    U = sp.triu(Q, format="csr")  # PARDISO reads the upper triangle of a symmetric matrix
+    U.sort_indices()
+    try:
+        return solver.solve(U, np.asarray(B, dtype=np.float64))
+    finally:
+        solver.free_memory(everything=True)
+
+
+@lru_cache(maxsize=1)
+def _pardiso():
+    # one solver object per process: creating one searches the environment for libmkl_rt
+    import pypardiso
+
+    return pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
 
 
 def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0.3,

@@ -3,13 +3,15 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swfg.mesh import Topology, validate
 from swfg.metrics import surface_distance
-from swfg.reconstruct import choose_method, cut_regions, reconstruct, split_vertices, wire_edge_ids
+from swfg.reconstruct import (choose_method, cut_regions, fair, reconstruct, spd_solve, split_vertices,
+                              wire_edge_ids)
 from swfg.wireframe import Curve, Wireframe, classify_sharp, curves_from_edges
 
 # --------------------------------------------------------------------------------------------
@@ -139,6 +141,58 @@ def test_single_loop_on_closed_solid_is_na():
     assert len(top) == 4
     r = reconstruct(V, F, Wireframe(top), "cycles", topo=topo)
     assert r.status == "na" and "collapses to zero volume" in r.reason and r.V is None
+
+
+# --------------------------------------------------------------------------------------------
+# the solver
+
+
+def dense_fair(Fs, n, pinned, Xp):
+    """Reference for fair(): Q = L D⁻¹ L formed densely, Q_ff X_f = -Q_fp X_p by LAPACK."""
+    A = np.zeros((n, n))
+    e = Fs[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    A[e[:, 0], e[:, 1]] = A[e[:, 1], e[:, 0]] = 1.0
+    d = A.sum(axis=1)
+    L = np.diag(d) - A
+    Q = L @ np.diag(1.0 / d) @ L
+    f = ~pinned
+    X = np.empty((n, 3))
+    X[pinned] = Xp
+    X[f] = np.linalg.solve(Q[np.ix_(f, f)], -Q[np.ix_(f, pinned)] @ Xp)
+    return X
+
+
+def two_spheres():
+    """Two disjoint icospheres (a block-diagonal system) with random positions to pin."""
+    s = trimesh.creation.icosphere(3)
+    V0, F0 = np.asarray(s.vertices), np.asarray(s.faces)
+    return np.r_[V0, V0 + 3.0], np.r_[F0, F0 + len(V0)]
+
+
+@pytest.mark.parametrize("frac", [0.03, 0.3])
+def test_fair_matches_dense_reference_and_pins_exactly(frac):
+    V, F = two_spheres()
+    rng = np.random.default_rng(1)
+    pinned = rng.random(len(V)) < frac
+    pinned[[0, len(V) // 2]] = True  # a pin on each sphere: both blocks positive definite
+    Xp = V[pinned] + rng.normal(scale=0.1, size=(int(pinned.sum()), 3))
+    X = fair(F, len(V), pinned, Xp)
+    ref = dense_fair(F, len(V), pinned, Xp)
+    assert np.array_equal(X[pinned], Xp)  # pinned rows are copied, not solved
+    assert np.abs(X - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
+def test_spd_solve_matches_lapack_and_handles_blocks():
+    rng = np.random.default_rng(2)
+    blocks = []
+    for k in (40, 7, 1):  # block-diagonal, one 1×1 block
+        M = sp.random(k, k, density=0.2, random_state=rng) + sp.eye(k)
+        blocks.append(M @ M.T + sp.eye(k))
+    Q = sp.block_diag(blocks, format="csr")
+    B = rng.normal(size=(Q.shape[0], 3))
+    X = spd_solve(Q, B)
+    assert np.abs(X - np.linalg.solve(Q.toarray(), B)).max() <= 1e-12 * np.abs(X).max()
+    assert np.array_equal(spd_solve(Q, B), X)  # deterministic from call to call
 
 
 # --------------------------------------------------------------------------------------------
