@@ -334,7 +334,7 @@ class Topology:
     @cached_property
     def _edges_and_inverse(self):
         he = np.sort(self.F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-        keys, inv = np.unique(he[:, 0] * len(self.V) + he[:, 1], return_inverse=True)
+        keys, inv = graph.unique_keys(he[:, 0] * len(self.V) + he[:, 1], return_inverse=True)
         n = len(self.V)
         return np.stack([keys // n, keys % n], axis=1), keys, inv.reshape(-1, 3)
 

@@ -26,6 +26,7 @@ Only the curves' vertex chains are used (not their optional exact ``points``).
 """
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -202,11 +203,12 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
 def spd_solve(Q, B) -> np.ndarray:
     """``Q⁻¹ B`` for a sparse symmetric positive definite ``Q``, one factorisation for all columns.
 
-    MKL PARDISO's Cholesky (``mtype=2``, METIS ordering). Measured on the reduced fairing systems
-    of 1M-triangle meshes (475k-495k unknowns, one core): 5-6 s CPU and 1.0 GB, where SuperLU
-    took 13-29 s and 1.8 GB and cholespy's CHOLMOD (reference BLAS) 11-14 s; a block-diagonal
-    system (``cycles``) is faster in one factorisation than block by block (5.9 s vs 7.4 s).
-    PARDISO's factor is released before returning.
+    MKL PARDISO's supernodal Cholesky (``mtype=2``, one thread). Measured on the reduced fairing
+    systems of 1M-triangle meshes (475k-495k unknowns, one core, CPU time): 3.6-5.5 s and
+    +0.65 GB, where SuperLU took 13-29 s and 1.8 GB and cholespy's CHOLMOD (reference BLAS)
+    11-14 s; pyamg-preconditioned CG needed 160 iterations at 50k (4th-order operator) and was
+    50x slower. A block-diagonal system (``cycles``) is faster in one factorisation than block by
+    block (5.9 s vs 7.4 s). PARDISO's factor is released before returning.
 
     Parameters
     ----------
@@ -217,21 +219,56 @@ def spd_solve(Q, B) -> np.ndarray:
     -------
     (k, r) float64
     """
-    solver = _pardiso()
-    U = sp.triu(Q, format="csr")  # PARDISO reads the upper triangle of a symmetric matrix
-    U.sort_indices()
+    solver, mkl = _pardiso()
+    U = _upper(Q)  # PARDISO reads the upper triangle of a symmetric matrix
+    # one MKL thread: on this shared 2-core machine two OpenMP threads took 13.7 s wall for a
+    # 6 s factorisation (barrier waits under load), and the result does not depend on the
+    # thread count; the caller's own setting is restored afterwards (MKL_Set_Num_Threads_Local is
+    # the C entry point: the lower-case symbol is the Fortran one and takes a pointer)
+    previous = mkl.MKL_Set_Num_Threads_Local(1)
     try:
         return solver.solve(U, np.asarray(B, dtype=np.float64))
     finally:
         solver.free_memory(everything=True)
+        mkl.MKL_Set_Num_Threads_Local(previous)
+
+
+def _upper(Q: sp.csr_matrix) -> sp.csr_matrix:
+    """Upper triangle (diagonal included) of a CSR matrix, sorted indices (scipy's ``triu`` goes
+    through COO: 1.2 s at 9M entries, this 0.2 s)."""
+    Q = sp.csr_matrix(Q)
+    Q.sort_indices()  # in place: same matrix, and the product in fair() is a temporary
+    rows = np.repeat(np.arange(Q.shape[0]), np.diff(Q.indptr))
+    keep = Q.indices >= rows
+    indptr = np.r_[0, np.cumsum(np.bincount(rows[keep], minlength=Q.shape[0]))]
+    return sp.csr_matrix((Q.data[keep], Q.indices[keep], indptr), shape=Q.shape)
 
 
 @lru_cache(maxsize=1)
 def _pardiso():
-    # one solver object per process: creating one searches the environment for libmkl_rt
+    # one solver object per process. pypardiso finds libmkl_rt by find_library and then a
+    # recursive glob of the environment (1.2 s with MKL's 1.2 GB installed, at import too);
+    # the mkl wheel puts it in <prefix>/lib, so point pypardiso there first.
+    import os
+    import sys
+    from pathlib import Path
+
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        found = sorted(Path(sys.prefix, "lib").glob("libmkl_rt.so*")) + sorted(
+            Path(sys.prefix, "Library", "bin").glob("mkl_rt*.dll"))
+        if found:
+            os.environ["PYPARDISO_MKL_RT"] = str(found[0])
     import pypardiso
 
-    return pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
+    solver = pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
+    # iparm 1: own settings; 2 = 0: minimum-degree ordering (its analysis is cheaper than METIS:
+    # 3.6-5.5 s vs 4.2-5.9 s CPU at 1M, 0.13 vs 0.2-0.3 s at 50k); 8 = 0: no iterative refinement
+    # (the residual is already 2-4e-15 relative); 10 = 8: the documented default perturbation
+    for k, v in {1: 1, 2: 0, 8: 0, 10: 8}.items():
+        solver.set_iparm(k, v)
+    solver.libmkl.MKL_Set_Num_Threads_Local.restype = ctypes.c_int
+    solver.libmkl.MKL_Set_Num_Threads_Local.argtypes = [ctypes.c_int]
+    return solver, solver.libmkl
 
 
 def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = 0.3,
