@@ -16,6 +16,8 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .graph import unique_keys
+
 
 # --------------------------------------------------------------------------------------------
 # surface distance
@@ -52,44 +54,87 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
         pos = (np.arange(k) + rng.random(k)) * (c[-1] / k)
         return np.minimum(np.searchsorted(c, pos, side="right"), len(c) - 1)
 
-    out = [V]
+    P = np.empty((len(V) + k_edge + k_face, 3))
+    P[:len(V)] = V
+    # points are written block by block into P (10M samples at 1M faces: no 240 MB temporaries);
+    # every element goes through the same floating-point operations as one whole-array
+    # expression would, so the samples do not depend on the block size
     if k_edge:
         e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-        key = np.unique(e[:, 0] * len(V) + e[:, 1])  # 1-D unique: much faster than axis=0
+        key = unique_keys(e[:, 0] * len(V) + e[:, 1])
         E = np.stack([key // len(V), key % len(V)], axis=1)
         i = stratified(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1), k_edge)
         t = rng.random(k_edge)[:, None]
-        out.append(V[E[i, 0]] * (1 - t) + V[E[i, 1]] * t)
+        a, b = E[i, 0], E[i, 1]
+        for s0, s1, out in _blocks(P, len(V), k_edge):
+            np.multiply(V[a[s0:s1]], 1 - t[s0:s1], out=out)
+            out += V[b[s0:s1]] * t[s0:s1]
     if k_face:
-        T = V[F]
-        area = 0.5 * np.linalg.norm(np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0]), axis=1)
-        i = stratified(area, k_face)
+        A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+        i = stratified(0.5 * np.linalg.norm(np.cross(B - A, C - A), axis=1), k_face)
+        del A, B, C
         r1, r2 = np.sqrt(rng.random(k_face))[:, None], rng.random(k_face)[:, None]
-        out.append(T[i, 0] * (1 - r1) + T[i, 1] * (r1 * (1 - r2)) + T[i, 2] * (r1 * r2))
-    return np.concatenate(out)
+        f = F[i]
+        for s0, s1, out in _blocks(P, len(V) + k_edge, k_face):
+            q1, q2 = r1[s0:s1], r2[s0:s1]
+            np.multiply(V[f[s0:s1, 0]], 1 - q1, out=out)
+            out += V[f[s0:s1, 1]] * (q1 * (1 - q2))
+            out += V[f[s0:s1, 2]] * (q1 * q2)
+    return P
 
 
-def _one_side(P, V, F, maxdist):
+def _blocks(P, offset, k, size=1 << 20):
+    """``(start, stop, view of P's rows offset+start:offset+stop)`` for blocks of ``size`` rows."""
+    for s0 in range(0, k, size):
+        s1 = min(s0 + size, k)
+        yield s0, s1, P[offset + s0:offset + s1]
+
+
+#: samples per MeshLab call. A MeshLab vertex costs ~110 B resident and ~220 B while the cloud
+#: is handed over, so 10M samples (1M faces, 10 per face) in one call peaked at 2.2 GB per
+#: direction; each further call rebuilds the target's search grid (~0.2 s at 1M faces).
+MESHLAB_CHUNK = 2_500_000
+
+
+def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
     import pymeshlab
 
     ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(P)))
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(V, dtype=np.float64),
                                face_matrix=np.ascontiguousarray(F, dtype=np.int32)))
-    # samplenum >= the cloud's vertex count makes MeshLab take every vertex (no random subset),
-    # so the result depends only on our seeded samples.
-    r = ms.get_hausdorff_distance(sampledmesh=0, targetmesh=1, savesample=False, samplevert=True,
-                                  sampleedge=False, samplefauxedge=False, sampleface=False,
-                                  samplenum=len(P), maxdist=pymeshlab.PureValue(maxdist))
-    if int(r["n_samples"]) != len(P):
-        raise RuntimeError(f"pymeshlab measured {r['n_samples']} of {len(P)} samples "
-                           f"(maxdist {maxdist} clipped some)")
-    return float(r["max"]), float(r["mean"]), float(r["RMS"]), int(r["n_samples"])
+    h, s1, s2, n = 0.0, 0.0, 0.0, 0
+    for s0 in range(0, len(P), chunk):
+        Pk = np.ascontiguousarray(P[s0:s0 + chunk])
+        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=Pk))
+        # samplenum >= the cloud's vertex count makes MeshLab take every vertex (no random
+        # subset), so the result depends only on our seeded samples.
+        r = ms.get_hausdorff_distance(sampledmesh=ms.current_mesh_id(), targetmesh=0, savesample=False,
+                                      samplevert=True, sampleedge=False, samplefauxedge=False,
+                                      sampleface=False, samplenum=len(Pk),
+                                      maxdist=pymeshlab.PureValue(maxdist))
+        if int(r["n_samples"]) != len(Pk):
+            raise RuntimeError(f"pymeshlab measured {r['n_samples']} of {len(Pk)} samples "
+                               f"(maxdist {maxdist} clipped some)")
+        ms.delete_current_mesh()
+        k = len(Pk)  # pool the chunks: max of maxima, sample-weighted mean and mean square
+        h, s1, s2, n = max(h, float(r["max"])), s1 + k * float(r["mean"]), s2 + k * float(r["RMS"]) ** 2, n + k
+    if n == len(P) <= chunk:  # one call: MeshLab's own numbers, unchanged by the pooling
+        return h, float(r["mean"]), float(r["RMS"]), n
+    return h, s1 / n, float(np.sqrt(s2 / n)), n
 
 
 def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
     """One direction: seeded samples on ``(Vs, Fs)`` measured against ``(Vt, Ft)``."""
     return _one_side(sample_surface(Vs, Fs, n_samples, seed), Vt, Ft, maxdist)
+
+
+#: the jobs of the running surface_distance, read by forked workers (inherited memory: the
+#: meshes are not pickled through a pipe)
+_JOBS: dict = {}
+
+
+def _run_job(i):
+    return _direction(*_JOBS[i])
 
 
 def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0,
@@ -134,8 +179,12 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as ex:
-            ab, ba = ex.map(_direction, *zip(*jobs))
+        _JOBS.update(enumerate(jobs))  # before the executor forks its workers
+        try:
+            with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as ex:
+                ab, ba = ex.map(_run_job, (0, 1))
+        finally:
+            _JOBS.clear()
     else:
         ab, ba = (_direction(*j) for j in jobs)
     (h_ab, mean_ab, rms_ab, n_ab), (h_ba, mean_ba, rms_ba, n_ba) = ab, ba

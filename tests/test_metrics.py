@@ -156,3 +156,28 @@ def test_two_workers_give_the_same_numbers():
     b = trimesh.creation.box(extents=(1.5, 1.5, 1.5))
     args = (a.vertices, a.faces, b.vertices, np.asarray(b.faces))
     assert surface_distance(*args, workers=2) == surface_distance(*args, workers=1)
+
+
+def test_chunked_meshlab_calls_pool_to_the_one_call_numbers(sphere):
+    """The cloud goes to MeshLab in chunks (memory at 1M faces): max, mean and RMS pooled over
+    the chunks equal one call's over the same samples (MeshLab sums in its own precision, so
+    mean / RMS to ~1e-8 relative; at 1M faces chunking changed them by 5e-9 / 2e-8)."""
+    from swfg.metrics import _one_side
+
+    V, F = sphere
+    P = sample_surface(V * 1.01, F, 20_000, seed=2)
+    one = _one_side(P, V, F, 10.0)
+    chunked = _one_side(P, V, F, 10.0, chunk=3_000)  # 7 calls, the last one short
+    assert chunked[0] == one[0] and chunked[3] == one[3] == len(P)
+    assert chunked[1:3] == pytest.approx(one[1:3], rel=1e-7)
+
+
+def test_sample_surface_does_not_depend_on_the_block_size(monkeypatch):
+    import swfg.metrics as M
+
+    tm = trimesh.creation.icosphere(3)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    whole = sample_surface(V, F, 30_000, seed=4)
+    blocks = M._blocks
+    monkeypatch.setattr(M, "_blocks", lambda P, off, k, size=1 << 20: blocks(P, off, k, size=1_000))
+    assert np.array_equal(sample_surface(V, F, 30_000, seed=4), whole)
