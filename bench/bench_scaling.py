@@ -1,0 +1,265 @@
+"""Issue 14 bars: ``swfg evaluate`` at 1M triangles ≤ 30 s wall and ≤ 3 GB peak RSS; log-log
+slope of its time from 25k to 1M triangles ≤ 1.15.
+
+Meshes: tori from ``trimesh.creation.torus`` (major:minor sections 2:1) at 25k, 100k, 250k and
+1M triangles (``SCALING_SIZES=25000,...,2000000`` to change), written as PLY once per size; the
+wireframe is the boundary of random face patches (one patch per 4,000 faces, grown
+breadth-first from random seeds; ~5 % of the vertices pinned), so the reconstruction is one
+smooth system over the whole torus, the largest single system a wireframe of this density gives.
+
+Each (series, size) point runs in a fresh interpreter (``python -m bench.bench_scaling --point
+...``) and is measured from outside: wall time, CPU time of the process and all its children
+(``os.wait4``), peak RSS of the largest process in the tree (``ru_maxrss``, what
+``/usr/bin/time -v`` reports) and the peak of the tree's summed PSS (sampled from /proc every
+200 ms: the two distance workers run at the same time and share their parent's pages). The
+load average is recorded beside each point, since the machine is shared.
+
+Series are ``SERIES``: name → callable ``fn(mesh_path, wire_path, workdir) -> dict`` run inside
+the fresh process (the dict is stored with the point). Add a method's extraction or evaluation
+by adding an entry; the plot draws every series.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "bench"
+SIZES = (25_000, 100_000, 250_000, 1_000_000)
+BARS = {"evaluate_1M_wall_s": 30.0, "evaluate_1M_peak_rss_mb": 3072.0, "slope": 1.15}
+
+
+# --------------------------------------------------------------------------------------------
+# inputs
+
+
+def torus(n_triangles: int):
+    """Normalised torus with about ``n_triangles`` triangles (2 · a · b, a = 2b)."""
+    import trimesh
+
+    from swfg.mesh import normalize, validate
+
+    b = int(round(np.sqrt(n_triangles / 4)))
+    tm = trimesh.creation.torus(1.0, 0.4, major_sections=2 * b, minor_sections=b)
+    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "torus")
+    return normalize(V)[0], F
+
+
+def patch_wireframe(V, F, faces_per_patch: int = 4000, seed: int = 0):
+    """Boundaries of random face patches grown breadth-first (all at once) from random seeds."""
+    import scipy.sparse as sp
+
+    from swfg.mesh import Topology
+    from swfg.wireframe import Wireframe, classify_sharp, curves_from_edges
+
+    topo = Topology(V, F)
+    adj, m = topo.face_adjacency, len(F)
+    G = sp.coo_matrix((np.ones(len(adj)), (adj[:, 0], adj[:, 1])), shape=(m, m)).tocsr()
+    G = (G + G.T).tocsr()
+    n_patches = max(8, m // faces_per_patch)
+    label = np.full(m, -1)
+    front = np.random.default_rng(seed).choice(m, n_patches, replace=False)
+    label[front] = np.arange(n_patches)
+    while len(front):
+        nb = G[front].tocoo()
+        src, dst = label[front][nb.row], nb.col
+        new = label[dst] < 0
+        dst, first = np.unique(dst[new], return_index=True)
+        label[dst] = src[new][first]
+        front = dst
+    ef = topo.edge_faces
+    cut = (ef[:, 1] >= 0) & (label[ef[:, 0]] != label[np.maximum(ef[:, 1], 0)])
+    return Wireframe(classify_sharp(curves_from_edges(topo.edges[cut]), topo))
+
+
+def make_inputs(n_triangles: int, workdir: Path):
+    """Write ``torus_<n>.ply`` and its ``.wire.json`` (reused when present); returns both paths
+    and the mesh's counts."""
+    from swfg import wireframe as wfm
+    from swfg.io import write_mesh, write_json
+
+    mesh, wire = workdir / f"torus_{n_triangles}.ply", workdir / f"torus_{n_triangles}.wire.json"
+    V, F = torus(n_triangles)
+    if not (mesh.is_file() and wire.is_file()):
+        wf = patch_wireframe(V, F)
+        write_mesh(mesh, V, F)
+        write_json(wire, wfm.to_dict(wf, V))
+    n_pinned = len(wfm.read(wire).vertex_ids())
+    return mesh, wire, {"n_faces": int(len(F)), "n_vertices": int(len(V)),
+                        "pinned_fraction": round(n_pinned / len(V), 4)}
+
+
+# --------------------------------------------------------------------------------------------
+# series: run inside the fresh process
+
+
+def series_evaluate(mesh, wire, workdir) -> dict:
+    """``swfg evaluate`` itself (reads the files, reconstructs, measures both directions in two
+    processes, writes the metrics JSON and the reconstruction PLY)."""
+    from swfg.cli import main
+
+    out = Path(workdir) / (Path(mesh).stem + ".metrics.json")
+    main(["evaluate", str(mesh), str(wire), "-o", str(out), "--recon", str(out.with_suffix(".ply"))])
+    rec = json.loads(out.read_text())
+    t = rec["evaluation_timing"]
+    return {"status": rec["status"], "hausdorff": rec["hausdorff"], "rms": rec["rms"],
+            "reconstruct_wall_s": t["reconstruct"]["wall_s"], "reconstruct_cpu_s": t["reconstruct"]["cpu_s"],
+            "distance_wall_s": t.get("distance", {}).get("wall_s")}
+
+
+def series_reconstruct(mesh, wire, workdir) -> dict:
+    """The reconstruction alone (mesh and wireframe read first, not timed inside)."""
+    from swfg import wireframe as wfm
+    from swfg.mesh import load_mesh
+    from swfg.metrics import measure
+    from swfg.reconstruct import reconstruct
+
+    V, F, _ = load_mesh(mesh, repair=False)
+    rec, t = measure(reconstruct, V, F, wfm.read(wire))
+    return {"status": rec.status, "inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"]}
+
+
+#: name → callable(mesh_path, wire_path, workdir) -> dict, each measured in a fresh process
+SERIES = {"evaluate": series_evaluate, "reconstruct": series_reconstruct}
+
+
+# --------------------------------------------------------------------------------------------
+# measuring one point from outside
+
+
+def _tree_pss_kb(pid: int) -> int:
+    """Summed PSS of ``pid`` and all its descendants (0 for a process that is gone): forked
+    workers share their parent's pages, which PSS counts once, RSS once per process."""
+    total, todo = 0, [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            with open(f"/proc/{p}/smaps_rollup") as f:
+                total += next((int(line.split()[1]) for line in f if line.startswith("Pss:")), 0)
+            for task in os.listdir(f"/proc/{p}/task"):
+                with open(f"/proc/{p}/task/{task}/children") as f:
+                    todo += [int(c) for c in f.read().split()]
+        except (FileNotFoundError, ProcessLookupError, PermissionError):
+            pass
+    return total
+
+
+def measure_point(series: str, mesh: Path, wire: Path, workdir: Path) -> dict:
+    """Run ``SERIES[series]`` in a fresh interpreter; wall, CPU (process + children), peak RSS."""
+    load = os.getloadavg()[0]
+    cmd = [sys.executable, "-m", "bench.bench_scaling", "--point", series, str(mesh), str(wire), str(workdir)]
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    peak_tree = 0
+    while True:
+        pid, status, ru = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            break
+        peak_tree = max(peak_tree, _tree_pss_kb(proc.pid))
+        time.sleep(0.2)  # smaps_rollup walks page tables: sampling often would slow the point
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    out, err = proc.stdout.read(), proc.stderr.read()
+    if proc.returncode:
+        raise RuntimeError(f"{series} on {mesh.name} failed ({proc.returncode}): {err[-2000:]}")
+    inner = json.loads(out.strip().splitlines()[-1])
+    return {"wall_s": round(wall, 3), "cpu_s": round(ru.ru_utime + ru.ru_stime, 3),
+            "peak_rss_mb": round(ru.ru_maxrss / 1024, 1), "peak_tree_pss_mb": round(peak_tree / 1024, 1),
+            "load_avg_1min": round(load, 2), **inner}
+
+
+def slope(sizes, times) -> float:
+    """Least-squares slope of log(time) against log(size)."""
+    return float(np.polyfit(np.log(sizes), np.log(times), 1)[0])
+
+
+def plot(result: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for name, s in result["series"].items():
+        n = [p["n_faces"] for p in s["points"]]
+        for key, style in (("wall_s", "-o"), ("cpu_s", "--s")):
+            t = [p[key] for p in s["points"]]
+            ax.loglog(n, t, style, label=f"{name} {key[:-2]} (slope {s['slope_' + key[:-2]]:.2f})")
+    ax.axhline(BARS["evaluate_1M_wall_s"], color="grey", lw=0.8, ls=":")
+    ax.text(ax.get_xlim()[0] * 1.1, BARS["evaluate_1M_wall_s"] * 1.08, "30 s bar at 1M", color="grey", fontsize=8)
+    ax.set_xlabel("triangles")
+    ax.set_ylabel("seconds (fresh process, I/O included)")
+    ax.set_title("swfg evaluate scaling (tori, ~5 % pinned; slopes 25k–1M)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def run(sizes=None, series=None) -> dict:
+    sizes = sizes or tuple(int(s) for s in os.environ.get("SCALING_SIZES", "").split(",") if s) or SIZES
+    names = series or list(SERIES)
+    workdir = Path(os.environ.get("SCALING_WORKDIR") or tempfile.mkdtemp(prefix="swfg-scaling-"))
+    workdir.mkdir(parents=True, exist_ok=True)
+    result = {"sizes": list(sizes), "series": {}, "workdir": str(workdir), "bars": BARS}
+    inputs = {n: _inputs_in_subprocess(n, workdir) for n in sizes}
+    for name in names:
+        pts = []
+        for n in sizes:
+            mesh, wire, info = inputs[n]
+            pts.append({"n_triangles_target": n, **info, **measure_point(name, mesh, wire, workdir)})
+            print(f"  {name:12s} {info['n_faces']:>8d} faces: {pts[-1]['wall_s']:7.2f} s wall, "
+                  f"{pts[-1]['cpu_s']:7.2f} s CPU, {pts[-1]['peak_rss_mb']:7.0f} MB "
+                  f"(tree PSS {pts[-1]['peak_tree_pss_mb']:.0f} MB), load {pts[-1]['load_avg_1min']}", flush=True)
+        fit = [p for p in pts if 25_000 <= p["n_triangles_target"] <= 1_000_000]
+        s = {"points": pts}
+        for key in ("wall", "cpu"):
+            s[f"slope_{key}"] = round(slope([p["n_faces"] for p in fit], [p[f"{key}_s"] for p in fit]), 3) \
+                if len(fit) >= 2 else float("nan")
+        result["series"][name] = s
+    plot(result, OUT / "scaling.png")
+    result["plot"] = str(OUT / "scaling.png")
+    ev = result["series"].get("evaluate")
+    if ev:
+        at_1m = [p for p in ev["points"] if p["n_triangles_target"] == 1_000_000]
+        checks = {"evaluate_slope_wall<=1.15": ev["slope_wall"] <= BARS["slope"]}
+        if at_1m:
+            checks["evaluate_1M_wall_s<=30"] = at_1m[0]["wall_s"] <= BARS["evaluate_1M_wall_s"]
+            checks["evaluate_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["evaluate_1M_peak_rss_mb"]
+        result["checks"] = checks
+    return result
+
+
+def _inputs_in_subprocess(n: int, workdir: Path):
+    # built in a throw-away process: Linux carries a parent's peak RSS over fork + exec into
+    # the child's ru_maxrss, so a bench process that had built the 1M mesh would report its
+    # own 650 MB as every point's peak
+    out = subprocess.run([sys.executable, "-m", "bench.bench_scaling", "--inputs", str(n), str(workdir)],
+                         cwd=ROOT, capture_output=True, text=True, check=True)
+    mesh, wire, info = json.loads(out.stdout.strip().splitlines()[-1])
+    return Path(mesh), Path(wire), info
+
+
+def _point_main(argv) -> int:
+    name, mesh, wire, workdir = argv
+    print(json.dumps(SERIES[name](mesh, wire, workdir)))
+    return 0
+
+
+if __name__ == "__main__":
+    if sys.argv[1:2] == ["--point"]:
+        sys.exit(_point_main(sys.argv[2:]))
+    if sys.argv[1:2] == ["--inputs"]:
+        m, w, i = make_inputs(int(sys.argv[2]), Path(sys.argv[3]))
+        print(json.dumps([str(m), str(w), i]))
+        sys.exit(0)
+    print(json.dumps(run(), indent=1))
