@@ -26,13 +26,15 @@ Only the curves' vertex chains are used (not their optional exact ``points``).
 """
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import splu
 
+from .graph import unique_keys
 from .mesh import Topology
 
 METHODS = ("auto", "cycles", "smooth")
@@ -88,18 +90,23 @@ def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
         a curve vertex out of range or a consecutive pair that is not a mesh edge.
     """
     n = len(topo.V)
-    ids = []
+    curves = list(curves)
     for i, c in enumerate(curves):
         v = c.vertices
         if len(v) and (v.min() < 0 or v.max() >= n):
             raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
-        e = topo.edge_ids(c.edges) if len(v) > 1 else np.empty(0, np.int64)
-        if (e < 0).any():
-            k = int(np.flatnonzero(e < 0)[0])
-            raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not joined "
-                             f"by a mesh edge (curves must follow mesh edges)")
-        ids.append(e)
-    return np.unique(np.concatenate(ids)) if ids else np.empty(0, np.int64)
+    pairs = [c.edges for c in curves if len(c.vertices) > 1]
+    if not pairs:
+        return np.empty(0, np.int64)
+    e = topo.edge_ids(np.concatenate(pairs))  # one search for all curves (thousands at 1M)
+    if (e < 0).any():
+        for i, c in enumerate(curves):  # name the first curve with a non-edge pair
+            ec = topo.edge_ids(c.edges) if len(c.vertices) > 1 else np.empty(0, np.int64)
+            if (ec < 0).any():
+                k, v = int(np.flatnonzero(ec < 0)[0]), c.vertices
+                raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not "
+                                 f"joined by a mesh edge (curves must follow mesh edges)")
+    return unique_keys(e)
 
 
 def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
@@ -143,7 +150,7 @@ def split_vertices(F: np.ndarray, labels: np.ndarray, n: int):
     """
     r = int(labels.max()) + 1 if len(labels) else 1
     keys = F.astype(np.int64).ravel() * r + np.repeat(labels, 3)
-    uk, inv = np.unique(keys, return_inverse=True)
+    uk, inv = unique_keys(keys, return_inverse=True)
     v = uk // r
     first = np.r_[True, v[1:] != v[:-1]]
     new = np.where(first, v, n + np.cumsum(~first) - 1)
@@ -167,29 +174,103 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
 
     Returns
     -------
-    X : (n_split, 3) float64; rows of unreferenced vertices are NaN.
+    X : (n_split, 3) float64; pinned rows are ``X_pinned`` exactly; rows of unreferenced vertices
+    are NaN.
     """
+    Fs = np.asarray(Fs, dtype=np.int64)
     e = np.sort(Fs[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    key = np.unique(e[:, 0] * n_split + e[:, 1])
+    key = unique_keys(e[:, 0] * n_split + e[:, 1])
     a, b = key // n_split, key % n_split
-    A = sp.csr_matrix((np.ones(2 * len(key)), (np.r_[a, b], np.r_[b, a])), shape=(n_split, n_split))
-    d = np.asarray(A.sum(axis=1)).ravel()
-    L = (sp.diags(d) - A).tocsr()
-    Q = (L @ sp.diags(np.divide(1.0, d, out=np.zeros_like(d), where=d > 0)) @ L).tocsr()  # L = Lᵀ
-    used = d > 0
-    free = used & ~pinned
+    d = np.bincount(np.r_[a, b], minlength=n_split).astype(np.float64)
+    L = sp.csr_matrix((np.r_[-np.ones(2 * len(key)), d], (np.r_[a, b, np.arange(n_split)],
+                                                          np.r_[b, a, np.arange(n_split)])),
+                      shape=(n_split, n_split))
+    free = (d > 0) & ~pinned
     X = np.full((n_split, 3), np.nan)
     X[pinned] = X_pinned
-    fi, pi = np.flatnonzero(free), np.flatnonzero(pinned)
+    fi = np.flatnonzero(free)
     if len(fi):
-        Qf = Q[fi]
-        Qff = Qf[:, fi].tocsc()
-        rhs = -(Qf[:, pi] @ X_pinned)
-        # Q_ff is symmetric positive definite; SuperLU with a symmetric ordering factors it once
-        # for all three coordinates.
-        lu = splu(Qff, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
-        X[fi] = lu.solve(np.ascontiguousarray(rhs))
+        # Q_ff = L[f,:] D⁻¹ L[:,f] and Q_fp X_p = L[f,:] D⁻¹ (L X0) with X0 = X_p on pinned rows, 0
+        # elsewhere (L = Lᵀ): one product of the free rows, no slicing of Q's columns.
+        dinv = np.divide(1.0, d, out=np.zeros_like(d), where=d > 0)
+        Lf = L[fi]
+        X0 = np.zeros((n_split, 3))
+        X0[pinned] = X_pinned
+        rhs = -(Lf @ (dinv[:, None] * (L @ X0)))
+        Qff = Lf @ (Lf.multiply(dinv[None, :])).T.tocsr()
+        X[fi] = spd_solve(Qff, rhs)
     return X
+
+
+def spd_solve(Q, B) -> np.ndarray:
+    """``Q⁻¹ B`` for a sparse symmetric positive definite ``Q``, one factorisation for all columns.
+
+    MKL PARDISO's supernodal Cholesky (``mtype=2``, one thread). Measured on the reduced fairing
+    systems of 1M-triangle meshes (475k-495k unknowns, one core, CPU time): 3.6-5.5 s and
+    +0.65 GB, where SuperLU took 13-29 s and 1.8 GB and cholespy's CHOLMOD (reference BLAS)
+    11-14 s; pyamg-preconditioned CG needed 160 iterations at 50k (4th-order operator) and was
+    50x slower. A block-diagonal system (``cycles``) is faster in one factorisation than block by
+    block (5.9 s vs 7.4 s). PARDISO's factor is released before returning.
+
+    Parameters
+    ----------
+    Q : (k, k) scipy.sparse, symmetric positive definite (both triangles stored)
+    B : (k, r) float
+
+    Returns
+    -------
+    (k, r) float64
+    """
+    solver, mkl = _pardiso()
+    U = _upper(Q)  # PARDISO reads the upper triangle of a symmetric matrix
+    # one MKL thread: on this shared 2-core machine two OpenMP threads took 13.7 s wall for a
+    # 6 s factorisation (barrier waits under load), and the result does not depend on the
+    # thread count; the caller's own setting is restored afterwards (MKL_Set_Num_Threads_Local is
+    # the C entry point: the lower-case symbol is the Fortran one and takes a pointer)
+    previous = mkl.MKL_Set_Num_Threads_Local(1)
+    try:
+        return solver.solve(U, np.asarray(B, dtype=np.float64))
+    finally:
+        solver.free_memory(everything=True)
+        mkl.MKL_Set_Num_Threads_Local(previous)
+
+
+def _upper(Q: sp.csr_matrix) -> sp.csr_matrix:
+    """Upper triangle (diagonal included) of a CSR matrix, sorted indices (scipy's ``triu`` goes
+    through COO: 1.2 s at 9M entries, this 0.2 s)."""
+    Q = sp.csr_matrix(Q)
+    Q.sort_indices()  # in place: same matrix, and the product in fair() is a temporary
+    rows = np.repeat(np.arange(Q.shape[0]), np.diff(Q.indptr))
+    keep = Q.indices >= rows
+    indptr = np.r_[0, np.cumsum(np.bincount(rows[keep], minlength=Q.shape[0]))]
+    return sp.csr_matrix((Q.data[keep], Q.indices[keep], indptr), shape=Q.shape)
+
+
+@lru_cache(maxsize=1)
+def _pardiso():
+    # one solver object per process. pypardiso finds libmkl_rt by find_library and then a
+    # recursive glob of the environment (1.2 s with MKL's 1.2 GB installed, at import too);
+    # the mkl wheel puts it in <prefix>/lib, so point pypardiso there first.
+    import os
+    import sys
+    from pathlib import Path
+
+    if "PYPARDISO_MKL_RT" not in os.environ:
+        found = sorted(Path(sys.prefix, "lib").glob("libmkl_rt.so*")) + sorted(
+            Path(sys.prefix, "Library", "bin").glob("mkl_rt*.dll"))
+        if found:
+            os.environ["PYPARDISO_MKL_RT"] = str(found[0])
+    import pypardiso
+
+    solver = pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
+    # iparm 1: own settings; 2 = 0: minimum-degree ordering (its analysis is cheaper than METIS:
+    # 3.6-5.5 s vs 4.2-5.9 s CPU at 1M, 0.13 vs 0.2-0.3 s at 50k); 8 = 0: no iterative refinement
+    # (the residual is already 2-4e-15 relative); 10 = 8: the documented default perturbation
+    for k, v in {1: 1, 2: 0, 8: 0, 10: 8}.items():
+        solver.set_iparm(k, v)
+    solver.libmkl.MKL_Set_Num_Threads_Local.restype = ctypes.c_int
+    solver.libmkl.MKL_Set_Num_Threads_Local.argtypes = [ctypes.c_int]
+    return solver, solver.libmkl
 
 
 def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD,
