@@ -78,6 +78,12 @@ properties:
     minimum: 0
     default: 0
     description: seed for every random choice (surface sampling; methods that take `seed`)
+  memory_limit_mb:
+    type: number
+    exclusiveMinimum: 0
+    description: >
+      refuse (as a failed record naming the estimate) a model whose extraction or evaluation is
+      estimated to need more memory than this (default: the memory available when the job starts)
   timeouts:
     type: object
     default: {}

@@ -18,9 +18,11 @@ DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "config" / "config.yaml"
 
 
 def _say_to_stderr(prefix: str, quiet: bool):
+    from .progress import write
+
     def say(msg):
         if not quiet:
-            print(f"[{prefix}] {msg}", file=sys.stderr, flush=True)
+            write(f"[{prefix}] {msg}")
     return say
 
 
@@ -84,18 +86,26 @@ def add_extract_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
                              ".mesh.ply); `swfg evaluate` takes it")
     parser.add_argument("--triangles", type=int, default=50_000, help="target triangle count for CAD input")
     parser.add_argument("--quiet", action="store_true", help="no progress messages")
+    _add_memory_limit(parser)
     return parser
+
+
+def _add_memory_limit(parser):
+    parser.add_argument("--memory-limit", type=float, default=None, metavar="MB",
+                        help="refuse a mesh whose estimated peak memory exceeds this (default: the "
+                             "memory available)")
 
 
 def cli_extract(args) -> int:
     """Load, validate, normalise, run the method; write JSON, OBJ, PNG, mesh (and labels)."""
-    from . import methods
+    from . import methods, progress, resources
     from .harness.config import method_params
     from .io import write_mesh
     from .mesh import load_mesh, normalize
     from .render import mesh_png, patch_colors, wireframe_curves
 
     say = _say_to_stderr(f"swfg extract {args.method}", args.quiet)
+    progress.enable(sys.stderr.isatty() and not args.quiet)
     out = Path(args.output)
     obj = Path(args.obj) if args.obj else methods.sibling(out, ".wire.obj")
     png = Path(args.png) if args.png else methods.sibling(out, ".png")
@@ -122,6 +132,7 @@ def cli_extract(args) -> int:
     t0 = time.perf_counter()
     V, F, report = load_mesh(args.mesh, n_triangles=args.triangles)
     V, _ = normalize(V)
+    resources.check(len(F), "extract", args.memory_limit, args.mesh)
     say(f"loaded {args.mesh}: {len(V)} vertices, {len(F)} triangles "
         f"({'watertight' if report.get('watertight') else 'open'}), {time.perf_counter() - t0:.2f} s")
     sharp = getattr(p, "sharp_angle_deg", None)
@@ -161,13 +172,14 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
     parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
                         help="processes for the two distance directions (default: 2)")
+    _add_memory_limit(parser)
     return parser
 
 
 def cli_evaluate(args) -> int:
     """Read, check (same mesh; OBJ and patch files of the same extraction), reconstruct,
     measure, write (both files atomically)."""
-    from . import groundtruth, methods
+    from . import groundtruth, methods, resources
     from . import wireframe as wfm
     from .evaluate import FORMAT, check_same_mesh, evaluate
     from .io import write_json, write_mesh
@@ -177,6 +189,7 @@ def cli_evaluate(args) -> int:
     methods.check_outputs(args.wire, methods.sibling(args.wire, ".wire.obj"),
                           methods.sibling(args.wire, ".patches.npz"))
     V, F, _ = load_mesh(args.mesh, repair=False)  # exactly the mesh the wireframe indexes
+    resources.check(len(F), "evaluate", args.memory_limit, args.mesh)
     wf = wfm.read(args.wire)
     try:
         check_same_mesh(V, F, wf.mesh, f"{args.wire}: wireframe")
@@ -238,7 +251,7 @@ def main(argv=None) -> int:
 
     try:
         return int(args.func(args) or 0)
-    except (MeshError, ValueError, OSError) as exc:
+    except (MeshError, ValueError, OSError, MemoryError) as exc:
         print(f"swfg {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

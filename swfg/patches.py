@@ -37,12 +37,15 @@ class PatchParams:
         vase's 35 into 291, which the paper's Table 1 (22, 35) and Fig. 5 (32 segments on the
         tap) rule out.
     relabel : (c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
+    smooth_keeps_sharp : Alg. 1 never moves a triangle across a sharp edge (ours; see
+        :func:`smooth_boundaries`: without it the boundaries of small components vanish)
     """
 
     merge_angle_deg: float | None = 10.0
     alpha: float | None = 0.03
     separation_factor: float | None = 2.0
     relabel: bool = True
+    smooth_keeps_sharp: bool = True
 
     def __post_init__(self):
         a, f, m = self.alpha, self.separation_factor, self.merge_angle_deg
@@ -249,7 +252,7 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
     return compact(labels)
 
 
-def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000) -> np.ndarray:
+def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_angle_deg: float | None = None) -> np.ndarray:
     """Alg. 1 (§3.3.4): a triangle with two or more edges on the boundary with one other patch
     moves to that patch; repeat until nothing moves. Faces of smaller patches move first (Alg. 1
     sorts the patches by face count).
@@ -258,15 +261,25 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000) -> np.nd
     one edge inside its patch, so its patch stays connected; a patch reduced to such faces can
     disappear (labels are renumbered), which is what Alg. 1 does to one- or two-triangle slivers.
 
+    With ``keep_angle_deg`` (ours, not the paper's), a triangle never moves across a mesh edge whose
+    |dihedral| reaches that angle: a boundary along a sharp edge is a feature, not a saw-tooth.
+    Without it, Alg. 1 erases every boundary of a small component (the faces of a tetrahedron
+    split into patches each have two or three edges against the other patch), so 100 separate
+    tetrahedra ended with 0 curves.
+
     Parameters
     ----------
     labels : (m,) int
+    keep_angle_deg : optional dihedral angle (degrees) of the edges no move may cross
 
     Returns
     -------
     (m,) int64 compact labels
     """
     labels = compact(labels)
+    blocked = None
+    if keep_angle_deg is not None:  # (m, 3): the face's edge i is sharp
+        blocked = (np.abs(topo.dihedral) >= np.radians(keep_angle_deg))[topo.face_edges]
     for _ in range(max_rounds):
         nl = _neighbor_labels(topo, labels)
         idx = _boundary_faces(nl, labels)
@@ -276,6 +289,9 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000) -> np.nd
         j0 = np.where(other[:, 0] & ((nli[:, 0] == nli[:, 1]) | (nli[:, 0] == nli[:, 2])), nli[:, 0], -1)
         j1 = np.where(other[:, 1] & (nli[:, 1] == nli[:, 2]), nli[:, 1], -1)
         target = np.maximum(j0, j1)
+        if blocked is not None:  # no move across a sharp edge shared with the target patch
+            crosses = (blocked[idx] & (nli == target[:, None])).any(axis=1)
+            target = np.where(crosses, -1, target)
         sel = np.flatnonzero(target >= 0)
         if len(sel) == 0:
             break

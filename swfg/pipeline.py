@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import progress
 from . import search as search_mod
 from .crest import FeatureParams, crest_lines, filter_beta_per_patch
 from .curvature import curvature
@@ -153,7 +154,7 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     t0 = time.perf_counter()
     raw, labels = patches(topo, n, p.vsa, p.patches, warm_start, p.seed)
     t1 = time.perf_counter()
-    labels = smooth_boundaries(topo, labels)
+    labels = smooth_boundaries(topo, labels, keep_angle_deg=p.sharp_angle_deg if p.patches.smooth_keeps_sharp else None)
     stages = {"vsa_s": t1 - t0, "smooth_s": time.perf_counter() - t1}
     curves, stats = wireframe_curves(topo, curv, labels, p, stages)
     return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats=stats, stages=stages)
@@ -198,6 +199,7 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         else:
             objective = search_mod.energy_objective(topo)
         ns = search_mod.grid(s, int(topo.face_components.max()) + 1, len(F))
+        ns = progress.bar(ns, "patch-count search (n tried; stops when stable)")
         best, curve, spent = search_mod.search(lambda n, warm: candidate(topo, curv, p, n, warm),
                                                objective, s, ns, say)
         # VSA ran for every n; the other stages are the chosen candidate's; the rest is the search

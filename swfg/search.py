@@ -85,11 +85,14 @@ def stop_index(values, tol: float, patience: int) -> int | None:
     return len(v) - 1 - patience if np.all(rel < tol) else None
 
 
-def grid(params: SearchParams, n_min: int, m: int) -> range:
-    """The proxy counts tried: n0, n0+step, ... ≤ n_max, starting at least at ``n_min`` (one
-    proxy per mesh component) and never above the face count ``m`` (a tiny mesh still gets one n)."""
-    n_max = min(params.n_max, m)
-    return range(min(max(params.n0, n_min), n_max), n_max + 1, params.step)
+def grid(params: SearchParams, n_components: int, m: int) -> range:
+    """The proxy counts tried: n0, n0+step, ... ≤ n_max proxies *beyond* the one every mesh
+    component needs (so a single-component mesh tries exactly n0, n0+step, ...; a mesh of 100
+    separate parts starts at 100 + n0 - 1), never above the face count ``m`` (a tiny mesh still
+    gets one n)."""
+    extra = n_components - 1
+    n_max = min(params.n_max + extra, m)
+    return range(min(params.n0 + extra, n_max), n_max + 1, params.step)
 
 
 def search(build, objective, params: SearchParams, ns, say=None):

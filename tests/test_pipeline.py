@@ -338,3 +338,22 @@ def test_standin_wireframe_and_png(tmp_path, name):
     # the wireframe is drawn: pixels in the sharp-red colour when there are sharp curves
     red = (np.abs(img - np.asarray(SHARP_RED)).max(axis=2) < 0.08).sum()
     assert (red > 50) == (wf.stats["n_sharp"] > 0)
+
+
+def test_hundred_separate_tetrahedra_keep_their_sharp_edges():
+    """100 disjoint tetrahedra (600 sharp edges): the search starts n0 proxies beyond one per
+    component, and Alg. 1 does not move triangles across sharp edges, so the wireframe pins every
+    corner and rebuilds the mesh exactly (it used to give 100 patches and 0 curves)."""
+    rng = np.random.default_rng(0)
+    tet = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    tf = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    V = np.vstack([tet * 0.5 + rng.uniform(-10, 10, 3) for _ in range(100)])
+    F = np.vstack([tf + 4 * i for i in range(100)])
+    V, F, _ = validate(V, F, "tetrahedra")
+    V = normalize(V)[0]
+    wf, labels, ext = extract_full(V, F)
+    assert wf.stats["n_curves"] > 300 and all(c.sharp for c in wf.curves)
+    assert set(np.unique(wf.vertex_ids())) == set(range(len(V)))  # every corner on the wireframe
+    from swfg.evaluate import evaluate
+
+    assert evaluate(V, F, wf)["hausdorff"] < 1e-9

@@ -47,7 +47,7 @@ def test_na_values_are_never_stable():
 def test_grid_clamps_to_components_and_faces():
     p = SearchParams(n0=10, step=3, n_max=120)
     assert list(search.grid(p, 1, 10_000))[:3] == [10, 13, 16]
-    assert list(search.grid(p, 25, 10_000))[0] == 25  # one proxy per component at least
+    assert list(search.grid(p, 25, 10_000))[:2] == [34, 37]  # n0 beyond one proxy per component
     assert list(search.grid(p, 1, 12)) == [10]  # never more proxies than faces
     assert list(search.grid(SearchParams(n0=20), 1, 12)) == [12]  # a tiny mesh still gets one n
 

@@ -121,15 +121,18 @@ def test_touch_reruns_only_that_model(run):
     assert {"mesh", "extract", "extract_with_patches", "evaluate", "collect_metrics",
             "tables", "figure_bars"} <= rules
     n_jobs = int(re.search(r"total\s+(\d+)", plan).group(1))
-    # mesh + 3 extract + 3 evaluate + 3 figures + 3 views of good; collect, tables, bars, all
-    assert n_jobs == 17, plan[-2000:]
+    # mesh + 3 extract + 3 evaluate + 3 figures + 3 views of good; collect, tables, bars, the
+    # views index, all
+    assert n_jobs == 18, plan[-2000:]
 
 
 def test_report_builds(run):
     work, _ = run
     snakemake(work, "--cores", "1", "--report", "results/report.html")
     html = (work / "results" / "report.html").read_text(errors="replace")
-    assert "table2_distance" in html and "panel" in html
+    assert "table2_distance" in html and "panel" in html and "views/index.html" in html
+    index = (work / "results" / "views" / "index.html").read_text()
+    assert 'href="swfg/good.html"' in index and (work / "results" / "views" / "swfg" / "good.html").exists()
 
 
 def _plan_dir(tmp_path, extra=None):

@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 from typing import Callable, NamedTuple
 
+from .. import resources
 from ..io import atomic_write, read_json, write_json
 from . import records
 
@@ -59,6 +60,7 @@ def extract(job: dict) -> None:
     out, p = job["output"], job["params"]["method"]
     method, model = job["wildcards"]["method"], job["wildcards"]["model"]
     V, F = _load_normalised(job["input"]["mesh"])
+    resources.check(len(F), "extract", job["params"].get("memory_limit_mb"), job["input"]["mesh"])
     _say(f"{method} on {model}: {len(F)} triangles, params {p['params']}")
     ext = methods.run(p["entry"], V, F, p["params"], method=method,
                       sharp_angle_deg=p["sharp_angle_deg"], say=_say)
@@ -88,6 +90,7 @@ def evaluate(job: dict) -> None:
     ext_rec = records.require_ok(inp["record_extract"], "extract")
     methods.check_outputs(inp["wire"], inp.get("obj"))
     V, F = _load_normalised(inp["mesh"])
+    resources.check(len(F), "evaluate", p.get("memory_limit_mb"), inp["mesh"])
     wf = wfm.read(inp["wire"])
     gt = None
     if read_json(inp["gt"]).get("format") != GT_NONE:
@@ -163,6 +166,25 @@ def view(job: dict) -> None:
     stage(job)
 
 
+def views_index(job: dict) -> None:
+    """``results/views/index.html``: a table of links to every 3D page (model × method)."""
+    import html
+    import os
+
+    out = Path(job["output"]["html"])
+    p = job["params"]
+    pages = iter(job["input"]["pages"])  # method-major, as the rule expands them
+    links = {(m, model): next(pages) for m in p["methods"] for model in p["models"]}
+    head = "".join(f"<th>{html.escape(p['labels'].get(m, m))}</th>" for m in p["methods"])
+    rows = "".join(
+        f"<tr><td>{html.escape(model)}</td>" + "".join(
+            f'<td><a href="{html.escape(os.path.relpath(links[m, model], out.parent))}">view</a></td>'
+            for m in p["methods"]) + "</tr>\n" for model in p["models"])
+    atomic_write(out, f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>3D views</title></head>"
+                      f"<body><h3>Interactive 3D views of every wireframe</h3><table><tr><th>model</th>{head}</tr>\n"
+                      f"{rows}</table></body></html>\n")
+
+
 class Job(NamedTuple):
     """One row of :data:`JOBS`: the function; ``isolated`` (per-model: a failure becomes N.A.
     records) or not (an aggregate: a failure stops the run); the ``timeouts:`` config key of its
@@ -185,4 +207,5 @@ JOBS = {
     "figure_methods": Job(figure_methods, timeout="figures", upstream=("record_mesh",)),
     "figure_bars": Job(figure_bars, isolated=False),
     "view": Job(view, timeout="figures", upstream=("record_mesh", "record_extract")),
+    "views_index": Job(views_index, isolated=False),
 }

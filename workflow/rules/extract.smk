@@ -17,6 +17,7 @@ rule extract:
     params:
         job="extract",
         method=extract_params,
+        memory_limit_mb=config.get("memory_limit_mb"),
     resources:
         runtime=runtime("extract"),
     log:

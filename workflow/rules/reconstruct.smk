@@ -17,6 +17,7 @@ rule evaluate:
     params:
         job="evaluate",
         evaluate=cfg.evaluate_params(config),
+        memory_limit_mb=config.get("memory_limit_mb"),
     threads: 2  # the two Hausdorff directions are measured in parallel
     resources:
         runtime=runtime("evaluate"),

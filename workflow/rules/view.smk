@@ -3,7 +3,9 @@
 # rotatable in any browser, offline (plotly.js embedded, ~6 MB for a 50k-triangle mesh).
 # VIEW_FILES lists every page (in `rule all` and linked from the report's views page).
 
-VIEW_FILES = expand("results/views/{method}/{model}.html", method=METHODS, model=MODELS)
+VIEW_FILES = expand("results/views/{method}/{model}.html", method=METHODS, model=MODELS) + [
+    "results/views/index.html"
+]
 
 
 rule view:
@@ -23,5 +25,25 @@ rule view:
         "results/logs/views/{method}/{model}.log",
     benchmark:
         "results/benchmarks/views/{method}/{model}.tsv"
+    script:
+        JOB_SCRIPT
+
+
+localrules:
+    views_index,
+
+
+rule views_index:
+    input:
+        pages=expand(rules.view.output.html, method=METHODS, model=MODELS),
+    output:
+        html="results/views/index.html",
+    params:
+        job="views_index",
+        methods=METHODS,
+        models=list(MODELS),
+        labels=LABELS,
+    log:
+        "results/logs/views/index.log",
     script:
         JOB_SCRIPT
