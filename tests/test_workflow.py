@@ -258,3 +258,36 @@ def test_real_cad_folder_where_every_cell_succeeds(tmp_path, hexme_dir):
     snakemake(tmp_path, "--cores", "1", "--report", "results/report.html")
     html = (tmp_path / "results" / "report.html").read_text(errors="replace")
     assert "table2_distance" in html and "i01o_m1" in html
+
+
+def test_killing_snakemake_leaves_no_job_running(tmp_path):
+    """SIGKILL of Snakemake (no handler can run) while an extraction computes: the job's runner
+    sees its Snakemake gone and kills its child's process group; nothing keeps writing."""
+    import signal
+
+    import trimesh
+
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    trimesh.creation.icosphere(subdivisions=6).export(meshes / "s.ply")  # a search of a minute
+    (tmp_path / "config.yaml").write_text(json.dumps({"meshsets": [{"type": "folder", "path": str(meshes)}]}))
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory", str(tmp_path),
+           "--configfile", str(tmp_path / "config.yaml"), "--cores", "1", "results/wireframes/swfg/s.record.json"]
+    sm = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    log = tmp_path / "results" / "logs" / "extract" / "swfg" / "s.log"
+    for _ in range(600):
+        if log.exists() and "curvature" in log.read_text():
+            break
+        time.sleep(0.2)
+    assert "child of Snakemake process" in log.read_text()
+    sm.send_signal(signal.SIGKILL)
+    sm.wait()
+    for _ in range(50):
+        if "interrupted" in log.read_text():
+            break
+        time.sleep(0.1)
+    assert "interrupted" in log.read_text() and "outputs not written" in log.read_text()
+    time.sleep(0.5)
+    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    assert str(tmp_path) not in ps  # neither the job's runner nor its child
+    assert not (tmp_path / "results" / "wireframes" / "swfg" / "s.wire.json").exists()

@@ -109,17 +109,24 @@ def _log(log, msg: str) -> None:
     print(f"[swfg.harness {time.strftime('%H:%M:%S')}] {msg}", file=log, flush=True)
 
 
+def _is_snakemake(argv: list[bytes]) -> bool:
+    """``python -m snakemake ...`` or a ``snakemake`` executable (not a file under .snakemake/)."""
+    head = argv[:3]
+    return any(a == b"snakemake" for a in head[1:]) and b"-m" in head or \
+        any(os.path.basename(a) == b"snakemake" for a in head)
+
+
 def _snakemake_pid() -> int | None:
     """The nearest ancestor process running Snakemake (watched, so that a killed Snakemake takes
-    its jobs with it even though a shell stands between them)."""
+    its jobs with it: a job's parent may be Snakemake itself or a shell it started)."""
     pid = os.getppid()
     for _ in range(8):
         try:
-            cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ")
+            argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
             stat = Path(f"/proc/{pid}/stat").read_text()
         except OSError:
             return None
-        if b"snakemake" in cmd and b"swfg" not in cmd:
+        if _is_snakemake(argv):
             return pid
         pid = int(stat.rsplit(")", 1)[1].split()[1])
         if pid <= 1:
@@ -133,9 +140,11 @@ def _run_child(job: dict, log) -> str | None:
         job_file = Path(tmp) / "job.json"
         reason_file = Path(tmp) / "reason.txt"
         job_file.write_text(json.dumps(dict(job, reason_file=str(reason_file))))
+        watch = _snakemake_pid()
+        _log(log, f"child of Snakemake process {watch}" if watch else "no Snakemake process to watch")
         try:
             code = process.run([sys.executable, "-m", "swfg.harness", str(job_file)],
-                               timeout=job.get("timeout_s"), watch_pid=_snakemake_pid(),
+                               timeout=job.get("timeout_s"), watch_pid=watch,
                                stdout=log, stderr=log, env=_child_env(job.get("threads", 1)))
         except process.TimedOut as exc:
             _remove_temps(job)
