@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= all
 
-.PHONY: reproduce test test-browser test-slurm bench lint clean
+.PHONY: reproduce test test-browser test-slurm bench bench-cgal lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -45,6 +45,12 @@ test-slurm: $(SLURM_STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python -m bench.run $(TOPICS)
+
+# VSA beside CGAL's (Debian's header-only CGAL; the driver is compiled by the benchmark itself)
+bench-cgal: $(STAMP)
+	command -v g++ >/dev/null && test -f /usr/include/CGAL/Variational_shape_approximation.h || \
+		(apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q g++ libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev)
+	$(BIN)/python -m bench.run cgal
 
 lint: $(STAMP)
 	$(BIN)/snakemake --lint
