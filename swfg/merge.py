@@ -31,6 +31,8 @@ from .wireframe import KINDS, Curve
 
 #: kind codes, in order of precedence when one mesh edge is claimed by several chains
 BOUNDARY, FEATURE, EXTENSION = 0, 1, 2
+#: the stage (:data:`swfg.wireframe.STAGES`) named by each kind code
+CHAIN_STAGES = ("boundary", "crest", "extension")
 
 
 @dataclass
@@ -41,15 +43,24 @@ class MergeParams:
     dup_tol : two curves closer than this are the same curve (a crest line along a fillet
         doubling the patch boundary through it) ...
     dup_tol_edges : ... raised to this many mean edge lengths on coarse meshes, where the 2-ring
-        curvature stencil makes crest lines appear a couple of edges off a sharp boundary
+        curvature stencil makes crest lines appear a couple of edges off a sharp boundary ...
+    dup_tol_max : ... but never above this (None: unbounded). Default 0.02, the coarser distance
+        at which wireframes are scored against ground truth (F1@0.02): a curve farther than that
+        from every boundary is scored as a curve of its own, so it is not a duplicate. Unbounded,
+        the edge raise reached 0.028-0.039 on 20k-triangle HexMe parts and removed crest lines on
+        B-rep curves that no boundary covers. With ``dup_tol == dup_tol_max`` (the defaults) the
+        tolerance is 0.02 at every resolution; the former defaults were ``dup_tol: 0.01,
+        dup_tol_max: null`` (which kept crest lines 0.01-0.02 off a boundary on fine meshes:
+        two curves where the scoring sees one)
     dup_min_run : a near stretch counts as doubling when at least ``dup_min_run · tol`` long
         (shorter ones are curves meeting)
     corner_angle_deg, corner_window : a curve is split where it turns by at least this angle over
         this length on either side
     """
 
-    dup_tol: float = 0.01
+    dup_tol: float = 0.02
     dup_tol_edges: float = 2.5
+    dup_tol_max: float | None = 0.02
     dup_min_run: float = 3.0
     corner_angle_deg: float = 60.0
     corner_window: float = 0.02
@@ -58,12 +69,16 @@ class MergeParams:
         for name in ("dup_tol", "dup_tol_edges", "dup_min_run", "corner_window"):
             v = getattr(self, name)
             check(is_number(v) and v >= 0, "merge", name, v, "a number >= 0")
+        m = self.dup_tol_max
+        check(m is None or (is_number(m) and m >= 0), "merge", "dup_tol_max", m, "a number >= 0 or null")
         c = self.corner_angle_deg
         check(is_number(c) and 0 < c <= 180, "merge", "corner_angle_deg", c, "in (0, 180]")
 
     def tolerance(self, topo) -> float:
-        """The near-duplicate tolerance used on ``topo`` (mesh units)."""
-        return max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
+        """The near-duplicate tolerance used on ``topo`` (mesh units):
+        ``min(max(dup_tol · diag, dup_tol_edges · mean edge), dup_tol_max · diag)``."""
+        tol = max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
+        return tol if self.dup_tol_max is None else min(tol, self.dup_tol_max * topo.diagonal)
 
 
 @dataclass
@@ -148,12 +163,18 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     -------
     pieces : list of ``(vertices, edge_kind)`` kept stretches, with the reconnection paths
         appended to the pieces' cut ends (edges of kind of the neighbouring chain edge)
-    stats : ``{"n_duplicate_runs": .., "n_chains_dropped": .., "n_reconnections": ..}``
+    stats : counts, by reason. ``n_chains_dropped`` (all chains removed) =
+        ``dup_dropped_near_boundary`` (within ``tol`` of patch boundaries everywhere) +
+        ``dup_dropped_near_crest`` (within ``tol`` everywhere, partly of a stronger chain only) +
+        ``dup_dropped_all_runs`` (nothing left once its doubling runs were cut out);
+        ``dup_chains_kept`` chains keep at least one piece; ``n_duplicate_runs`` doubling runs
+        were cut out of chains and ``n_reconnections`` cut ends reconnected.
     """
     P = topo.V
     N = topo.vertex_normals if normals is None else normals
     min_run = 3.0 * tol if min_run is None else min_run
-    stats = {"n_duplicate_runs": 0, "n_chains_dropped": 0, "n_reconnections": 0}
+    stats = dict.fromkeys(("n_chains_dropped", "dup_dropped_near_boundary", "dup_dropped_near_crest",
+                           "dup_dropped_all_runs", "dup_chains_kept", "n_duplicate_runs", "n_reconnections"), 0)
     if not chains:
         return [], stats
     B = np.unique(np.asarray(boundary_vertices, dtype=np.int64))
@@ -196,6 +217,8 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
         near = partner >= 0
         if near.all():  # lies within tol of kept curves everywhere: adds nothing, however short
             stats["n_chains_dropped"] += 1
+            by_boundary = (bpartner[o0:o1] >= 0).all()
+            stats["dup_dropped_near_boundary" if by_boundary else "dup_dropped_near_crest"] += 1
             continue
         seg = np.linalg.norm(P[c.vertices[1:]] - P[c.vertices[:-1]], axis=1)
         # a curve hovering at about tol flickers in and out: close gaps no longer than tol
@@ -215,7 +238,9 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
                 cuts[i1] = partner[i1]
         if not keep_e.any():
             stats["n_chains_dropped"] += 1
+            stats["dup_dropped_all_runs"] += 1
             continue
+        stats["dup_chains_kept"] += 1
         for e0, e1 in _runs(keep_e):
             pieces.append((c.vertices[e0:e1 + 2], np.asarray(c.edge_kind[e0:e1 + 1])))
             alive[o0 + e0:o0 + e1 + 2] = True
@@ -344,8 +369,9 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
 
     Returns
     -------
-    MergeResult with the curves (kind by the majority of their edges' length, ``sharp`` unset)
-    and merge statistics.
+    MergeResult with the curves (kind by the majority of their edges' length; stage "crest" when
+    any edge is a feature edge, else "extension" when any is an extension edge, else "boundary";
+    ``sharp`` unset) and merge statistics.
     """
     Eb = patch_boundary_edges(topo, labels)
     pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals)
@@ -377,7 +403,11 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
         w = np.zeros((len(parts), 3))
         np.add.at(w, (owner, edge_code[ids]), topo.edge_lengths[ids])
         kinds = np.argmax(w, axis=1)
-        curves = [Curve(q, kind=KINDS[int(k)]) for q, k in zip(parts, kinds)]
+        # stage: a part with any crest edge was made by the crest stage (its extensions only
+        # join it to the network), one of extension edges only by the extension stage; the
+        # majority kind alone would call a short crest line with long extensions an extension
+        stage = np.where(w[:, FEATURE] > 0, FEATURE, np.where(w[:, EXTENSION] > 0, EXTENSION, BOUNDARY))
+        curves = [Curve(q, kind=KINDS[int(k)], stage=CHAIN_STAGES[int(g)]) for q, k, g in zip(parts, kinds, stage)]
     stats["n_corners"] = n_corners
     return MergeResult(curves=curves, stats=stats)
 

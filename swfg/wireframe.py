@@ -18,6 +18,9 @@ from .io import atomic_write, dumps_json, read_json
 
 FORMAT = "swfg-wireframe/1"
 KINDS = ("boundary", "feature", "extension")
+#: The step of a method that made a curve (SWFG: a patch boundary, a crest line with the
+#: extensions joined to it, or a piece of extension path alone; None for methods that do not say).
+STAGES = ("boundary", "crest", "extension")
 #: A curve is sharp when the median |dihedral| along it is at least this (DESIGN.md §6).
 SHARP_ANGLE_DEG = 30.0
 
@@ -29,20 +32,27 @@ class Curve:
     Attributes
     ----------
     vertices : (k,) int64 mesh-vertex chain along mesh edges; closed ⇒ ``vertices[0] == vertices[-1]``
-    kind : "boundary" (patch boundary), "feature" (crest / sharp-edge line) or "extension"
+    kind : "boundary" (patch boundary), "feature" (crest / sharp-edge line) or "extension": the
+        kind of most of the curve's length
     sharp : median dihedral angle along the curve ≥ the sharp threshold (DESIGN.md §6)
     points : (p, 3) float64 exact polyline, optional
+    stage : provenance, one of :data:`STAGES` or None. Unlike ``kind`` (a majority of edge
+        length) it names the step that made the curve: SWFG's crest line of 4 edges with
+        extensions of 5 is kind "extension" but stage "crest".
     """
 
     vertices: np.ndarray
     kind: str = "feature"
     sharp: bool = False
     points: np.ndarray | None = None
+    stage: str | None = None
 
     def __post_init__(self):
         self.vertices = np.asarray(self.vertices, dtype=np.int64).reshape(-1)
         if self.kind not in KINDS:
             raise ValueError(f"curve kind must be one of {KINDS}, got {self.kind!r}")
+        if self.stage is not None and self.stage not in STAGES:
+            raise ValueError(f"curve stage must be one of {STAGES} or None, got {self.stage!r}")
         if self.points is not None:
             self.points = np.asarray(self.points, dtype=np.float64).reshape(-1, 3)
 
@@ -126,6 +136,7 @@ def compute_stats(wf: Wireframe, V) -> dict:
     n = len(wf.curves)
     n_sharp = sum(bool(c.sharp) for c in wf.curves)
     by_kind = {k: sum(c.kind == k for c in wf.curves) for k in KINDS}
+    staged = [c for c in wf.curves if c.stage is not None]
     length = float(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1).sum()) if len(E) else 0.0
     open_ends = np.flatnonzero(deg == 1)
     wf.stats.update({
@@ -139,6 +150,10 @@ def compute_stats(wf: Wireframe, V) -> dict:
         "open_endpoints": open_ends.tolist(),
         "by_kind": by_kind,
     })
+    if staged:  # curves (and their length) in the final wireframe per stage that made them
+        wf.stats["by_stage"] = {g: sum(c.stage == g for c in staged) for g in STAGES}
+        wf.stats["length_by_stage"] = {g: float(sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum()
+                                                     for c in staged if c.stage == g)) for g in STAGES}
     return wf.stats
 
 
@@ -146,6 +161,8 @@ def to_dict(wf: Wireframe, V=None) -> dict:
     curves = []
     for c in wf.curves:
         d = {"vertices": c.vertices.tolist(), "closed": c.closed, "kind": c.kind, "sharp": bool(c.sharp)}
+        if c.stage is not None:
+            d["stage"] = c.stage
         if c.points is not None:
             d["points"] = np.round(c.points, 9).tolist()
         curves.append(d)
@@ -157,7 +174,7 @@ def from_dict(d: dict, name="<wireframe>") -> Wireframe:
     if d.get("format") != FORMAT:
         raise ValueError(f"{name}: not a {FORMAT} file (format={d.get('format')!r})")
     curves = [Curve(c["vertices"], kind=c.get("kind", "feature"), sharp=bool(c.get("sharp", False)),
-                    points=c.get("points")) for c in d.get("curves", [])]
+                    points=c.get("points"), stage=c.get("stage")) for c in d.get("curves", [])]
     return Wireframe(curves=curves, method=d.get("method", ""), params=d.get("params", {}),
                      mesh=d.get("mesh", {}), stats=d.get("stats", {}), timing=d.get("timing", {}))
 
