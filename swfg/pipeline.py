@@ -12,6 +12,9 @@ Stages, with the names used in ``Wireframe.timing["stages"]``:
    the extension as the paper's section order has it: Alg. 1 only moves boundary triangles, so
    nothing before it depends on it, and extensions must join the patch boundaries that end up in
    the wireframe (smoothing afterwards would leave their joins dangling).
+   ``straighten_s`` — optional, ours (``boundaries.straighten``, :mod:`swfg.straighten`): each
+   non-sharp boundary chain between two junctions becomes the shortest mesh-edge path in the
+   band of its two patches, the faces between the paths changing patch.
 4. ``crest_s`` — crest lines (§3.3.2) on each patch's interior: the faces with no edge on a patch
    boundary. The interiors of different patches are separated by those boundary strips, so one
    call over their union gives the per-patch lines (a line never crosses from one patch into
@@ -38,10 +41,12 @@ from .params import check, is_number
 from .patches import PatchParams, patches, smooth_boundaries
 from .reconstruct import SHARP_RATIO_THRESHOLD
 from .search import Candidate, SearchParams
+from .straighten import BoundaryParams, boundary_jaggedness, straighten_boundaries
 from .vsa import VSAParams
 from .wireframe import SHARP_ANGLE_DEG, Wireframe, classify_sharp
 
-STAGES = ("curvature_s", "vsa_s", "search_s", "smooth_s", "crest_s", "filter_s", "extension_s", "merge_s")
+STAGES = ("curvature_s", "vsa_s", "search_s", "smooth_s", "straighten_s", "crest_s", "filter_s", "extension_s",
+          "merge_s")
 
 
 @dataclass
@@ -56,7 +61,8 @@ class SWFGParams:
         the search's objective; the harness sets it from the evaluation's own value
     vsa : :class:`swfg.vsa.VSAParams`; patches : :class:`swfg.patches.PatchParams`;
     search : :class:`swfg.search.SearchParams`; features : :class:`swfg.crest.FeatureParams`;
-    extension : :class:`swfg.extension.ExtensionParams`; merge : :class:`swfg.merge.MergeParams`
+    extension : :class:`swfg.extension.ExtensionParams`; merge : :class:`swfg.merge.MergeParams`;
+    boundaries : :class:`swfg.straighten.BoundaryParams` (ours, default off)
     """
 
     n_patches: int | None = None
@@ -69,6 +75,7 @@ class SWFGParams:
     features: FeatureParams = field(default_factory=FeatureParams)
     extension: ExtensionParams = field(default_factory=ExtensionParams)
     merge: MergeParams = field(default_factory=MergeParams)
+    boundaries: BoundaryParams = field(default_factory=BoundaryParams)
 
     def __post_init__(self):
         n = self.n_patches
@@ -129,14 +136,45 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
         chains.append(Chain(vertices=v, edge_kind=kind, strength=c.rms_integral))
     stages.update(crest_s=t1 - t0, filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
     stats = {"n_crest_lines": len(lines) + n_invalid, "n_crest_invalid": n_invalid,
-             "n_crest_kept": len(kept), "n_extensions_joined": len(by_end),
+             "n_crest_kept": len(kept), "n_crest_removed_beta": len(lines) - len(kept),
+             "n_extensions_tried": len(exts), "n_extensions_joined": len(by_end),
              "n_extensions_dropped": len(exts) - len(by_end)}
     return chains, stats
 
 
 def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
-    """Features + merge on smoothed patch labels → (curves with sharp flags, stats)."""
-    chains, stats = features(topo, curv, labels, p, stages)
+    """Boundary straightening (optional) + features + merge on smoothed patch labels.
+
+    With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
+    **in place**, so the caller's labels (saved and drawn as the patches) stay the partition the
+    curves are the cut of.
+
+    Returns
+    -------
+    curves : list of Curve with sharp flags and stages
+    stats : the provenance of the curves, one count per step and reason (the ablation reads
+        these names): crest lines ``n_crest_lines`` traced → ``n_crest_invalid`` (not mesh-edge
+        paths) and ``n_crest_removed_beta`` removed → ``n_crest_kept``; extensions
+        ``n_extensions_tried`` → ``n_extensions_joined`` / ``n_extensions_dropped`` (length cap);
+        near-duplicate removal of the kept chains (:func:`swfg.merge.remove_near_duplicates`):
+        ``dup_dropped_near_boundary``, ``dup_dropped_near_crest``, ``dup_dropped_all_runs``
+        (summing to ``n_chains_dropped``), ``dup_chains_kept``, ``n_duplicate_runs``,
+        ``n_reconnections``, at ``dup_tol_used``; ``n_corners``; the straightening's counts
+        (``straighten_*``, when on); ``boundary_jaggedness`` (median over non-sharp boundary
+        curves, :func:`swfg.straighten.boundary_jaggedness`). The final curves per stage are
+        ``by_stage`` / ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step
+        removes curves: there is no minimum-length filter in SWFG's merge.
+    """
+    stats = {}
+    if p.boundaries.straighten:
+        t0 = time.perf_counter()
+        new, st = straighten_boundaries(topo, labels, band=p.boundaries.band * topo.diagonal,
+                                        sharp_angle_deg=p.sharp_angle_deg)
+        labels[:] = new
+        stats.update(st)
+        stages["straighten_s"] = time.perf_counter() - t0
+    chains, st = features(topo, curv, labels, p, stages)
+    stats.update(st)
     t0 = time.perf_counter()
     tol = p.merge.tolerance(topo)
     res = merge_wireframe(topo, labels, chains, tol=tol, min_run=p.merge.dup_min_run * tol,
@@ -145,6 +183,7 @@ def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
     classify_sharp(res.curves, topo, p.sharp_angle_deg)
     stages["merge_s"] = time.perf_counter() - t0
     stats.update(res.stats, dup_tol_used=tol)
+    stats.update(boundary_jaggedness(res.curves, topo.V))
     return res.curves, stats
 
 
