@@ -141,3 +141,33 @@ def test_loop_through_a_junction_keeps_the_junction_at_its_ends():
     assert len(inner) == 6  # four sides, the bottom one in two, + the tail
     ends = np.concatenate([c.vertices[[0, -1]] for c in inner])
     assert (ends == idx[10, 6]).sum() == 3
+
+
+# --------------------------------------------------------------------------------------------
+# provenance (issue #16 item 1)
+
+
+def test_stage_names_the_step_that_made_a_curve_not_the_majority_kind():
+    topo, idx = grid(20)
+    labels = np.zeros(len(topo.F), dtype=np.int64)
+    v = row(idx, 10, 2, 14)
+    kinds = np.r_[np.full(9, EXTENSION), np.full(3, FEATURE)]  # a short crest line, long extension
+    res = merge_wireframe(topo, labels, [Chain(v, kinds, 1.0)], tol=0.01)
+    inner = [c for c in res.curves if c.stage != "boundary"]
+    assert len(inner) == 1 and inner[0].kind == "extension" and inner[0].stage == "crest"
+    assert {c.stage for c in res.curves if c.kind == "boundary"} == {"boundary"}
+
+
+def test_drop_reasons_add_up():
+    topo, idx = grid(40)
+    labels = halves(topo)
+    beside_boundary = idx[21, 5:35]  # one edge from the cut at x = 0.5
+    strong, weak = row(idx, 10, 4, 16), row(idx, 11, 4, 16)  # the weak one doubles the strong one
+    free = row(idx, 30, 4, 16)
+    _, st = remove_near_duplicates(topo, np.unique(patch_boundary_edges(topo, labels)),
+                                   [chain(beside_boundary), chain(strong, strength=5.0), chain(weak), chain(free)],
+                                   tol=0.03)
+    assert st["dup_dropped_near_boundary"] == 1 and st["dup_dropped_near_crest"] == 1
+    assert st["n_chains_dropped"] == st["dup_dropped_near_boundary"] + st["dup_dropped_near_crest"] + \
+        st["dup_dropped_all_runs"] == 2
+    assert st["dup_chains_kept"] == 2
