@@ -34,6 +34,13 @@ methods:
   crest:
     entry: "baselines.crest:extract"
     label: Crest lines
+  swfg_plus:                      # SWFG + ours beyond the paper: straightened boundaries (swfg.straighten)
+    entry: "swfg.pipeline:extract"
+    label: SWFG+
+    patches: true
+    params: {boundaries: {straighten: true}}
+    from_config: {seed: seed, ratio_threshold: reconstruction.sharp_ratio_threshold,
+                  sharp_angle_deg: reconstruction.sharp_angle_deg}
 
 # Per-model fixed SWFG patch count (bypasses the patch-count search), e.g. the paper's Table 1:
 #   fixed_patches: {buckle: 20, fighter: 29, gear: 43, holder: 20, latch: 86, mixer: 34,
