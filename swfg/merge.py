@@ -44,7 +44,8 @@ class MergeParams:
         doubling the patch boundary through it) ...
     dup_tol_edges : ... raised to this many mean edge lengths on coarse meshes, where the 2-ring
         curvature stencil makes crest lines appear a couple of edges off a sharp boundary ...
-    dup_tol_max : ... but never above this (None: unbounded). Default 0.02, the coarser distance
+    dup_tol_max : ... but, except beside sharp boundary edges (where the stencil spreads
+        the edge's curvature and the raised value is kept), never above this (None: unbounded). Default 0.02, the coarser distance
         at which wireframes are scored against ground truth (F1@0.02): a curve farther than that
         from every boundary is scored as a curve of its own, so it is not a duplicate. Unbounded,
         the edge raise reached 0.028-0.039 on 20k-triangle HexMe parts and removed crest lines on
@@ -73,6 +74,12 @@ class MergeParams:
         check(m is None or (is_number(m) and m >= 0), "merge", "dup_tol_max", m, "a number >= 0 or null")
         c = self.corner_angle_deg
         check(is_number(c) and 0 < c <= 180, "merge", "corner_angle_deg", c, "in (0, 180]")
+
+    def tolerance_sharp(self, topo) -> float:
+        """The tolerance beside sharp boundary edges: ``max(dup_tol · diag, dup_tol_edges · mean
+        edge)``, not bounded by ``dup_tol_max`` (the stencil's spread is a mesh-resolution
+        effect: a crest line two edges off a sharp edge is that edge, seen through the stencil)."""
+        return max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
 
     def tolerance(self, topo) -> float:
         """The near-duplicate tolerance used on ``topo`` (mesh units):
@@ -147,7 +154,8 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1))
 
 
-def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None):
+def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None,
+                           sharp_vertices=None, tol_sharp=None):
     """Drop the stretches of ``chains`` that run within ``tol`` of a higher-ranked curve.
 
     Parameters
@@ -158,6 +166,9 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     tol : distance below which two curves count as the same curve
     min_run : shortest near stretch that counts as doubling (default ``3 * tol``)
     normals : (n, 3) unit normals (default ``topo.vertex_normals``)
+    sharp_vertices, tol_sharp : boundary vertices on sharp edges, near which the tolerance is
+        ``tol_sharp`` (≥ ``tol``) instead: the curvature stencil spreads a sharp edge's curvature
+        over a couple of edge rings, so crest lines appear that far beside it on coarse meshes
 
     Returns
     -------
@@ -185,9 +196,13 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     bpartner = np.full(len(Q), -1, dtype=np.int64)
     if len(B):
         kq = min(4, len(B))
-        dist, idx = cKDTree(P[B]).query(P[Q], k=kq, distance_upper_bound=tol)
+        tb = np.full(len(B), float(tol))
+        if sharp_vertices is not None and tol_sharp is not None and tol_sharp > tol:
+            tb[np.isin(B, sharp_vertices)] = tol_sharp
+        dist, idx = cKDTree(P[B]).query(P[Q], k=kq, distance_upper_bound=float(tb.max()))
         dist, idx = dist.reshape(len(Q), kq), idx.reshape(len(Q), kq)
         ok = np.isfinite(dist)
+        ok[ok] = dist[ok] <= tb[idx[ok]]
         cand = B[np.where(ok, idx, 0)]
         ok &= np.einsum("qj,qkj->qk", N[Q], N[cand]) > 0
         first = np.argmax(ok, axis=1)
@@ -355,7 +370,7 @@ def split_at(verts, closed, cut) -> list[np.ndarray]:
 
 
 def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.0, corner_window=0.02,
-                    normals=None) -> MergeResult:
+                    normals=None, tol_sharp=None, sharp_angle_deg=30.0) -> MergeResult:
     """Patch boundaries of ``labels`` + ``chains`` → list of :class:`~swfg.wireframe.Curve`.
 
     Parameters
@@ -365,6 +380,7 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     chains : list of Chain (feature curves with their joined extensions)
     tol, min_run : near-duplicate tolerance and shortest doubled run (see
         :func:`remove_near_duplicates`)
+    tol_sharp, sharp_angle_deg : the tolerance near boundary edges of |dihedral| ≥ this angle
     corner_angle, corner_window : corner detection (see :func:`corner_indices`)
 
     Returns
@@ -374,7 +390,9 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     ``sharp`` unset) and merge statistics.
     """
     Eb = patch_boundary_edges(topo, labels)
-    pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals)
+    sharp_e = patch_boundary_mask(topo, labels) & (np.degrees(np.abs(topo.dihedral)) >= sharp_angle_deg)
+    pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals,
+                                           sharp_vertices=np.unique(topo.edges[sharp_e]), tol_sharp=tol_sharp)
     steps, _ = chain_steps([v for v, _ in pieces])
     E = np.concatenate([Eb, steps]).astype(np.int64)
     code = np.concatenate([np.full(len(Eb), BOUNDARY)] + [np.asarray(k, dtype=np.int64) for _, k in pieces])

@@ -179,10 +179,11 @@ def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
     tol = p.merge.tolerance(topo)
     res = merge_wireframe(topo, labels, chains, tol=tol, min_run=p.merge.dup_min_run * tol,
                           corner_angle=p.merge.corner_angle_deg,
-                          corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals)
+                          corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals,
+                          tol_sharp=p.merge.tolerance_sharp(topo), sharp_angle_deg=p.sharp_angle_deg)
     classify_sharp(res.curves, topo, p.sharp_angle_deg)
     stages["merge_s"] = time.perf_counter() - t0
-    stats.update(res.stats, dup_tol_used=tol)
+    stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
     stats.update(boundary_jaggedness(res.curves, topo.V))
     return res.curves, stats
 
