@@ -31,6 +31,8 @@ from .wireframe import KINDS, Curve
 
 #: kind codes, in order of precedence when one mesh edge is claimed by several chains
 BOUNDARY, FEATURE, EXTENSION = 0, 1, 2
+#: the stage (:data:`swfg.wireframe.STAGES`) named by each kind code
+CHAIN_STAGES = ("boundary", "crest", "extension")
 
 
 @dataclass
@@ -41,15 +43,25 @@ class MergeParams:
     dup_tol : two curves closer than this are the same curve (a crest line along a fillet
         doubling the patch boundary through it) ...
     dup_tol_edges : ... raised to this many mean edge lengths on coarse meshes, where the 2-ring
-        curvature stencil makes crest lines appear a couple of edges off a sharp boundary
+        curvature stencil makes crest lines appear a couple of edges off a sharp boundary ...
+    dup_tol_max : ... but, except beside sharp boundary edges (where the stencil spreads
+        the edge's curvature and the raised value is kept), never above this (None: unbounded). Default 0.02, the coarser distance
+        at which wireframes are scored against ground truth (F1@0.02): a curve farther than that
+        from every boundary is scored as a curve of its own, so it is not a duplicate. Unbounded,
+        the edge raise reached 0.028-0.039 on 20k-triangle HexMe parts and removed crest lines on
+        B-rep curves that no boundary covers. With ``dup_tol == dup_tol_max`` (the defaults) the
+        tolerance is 0.02 at every resolution; the former defaults were ``dup_tol: 0.01,
+        dup_tol_max: null`` (which kept crest lines 0.01-0.02 off a boundary on fine meshes:
+        two curves where the scoring sees one)
     dup_min_run : a near stretch counts as doubling when at least ``dup_min_run · tol`` long
         (shorter ones are curves meeting)
     corner_angle_deg, corner_window : a curve is split where it turns by at least this angle over
         this length on either side
     """
 
-    dup_tol: float = 0.01
+    dup_tol: float = 0.02
     dup_tol_edges: float = 2.5
+    dup_tol_max: float | None = 0.02
     dup_min_run: float = 3.0
     corner_angle_deg: float = 60.0
     corner_window: float = 0.02
@@ -58,12 +70,22 @@ class MergeParams:
         for name in ("dup_tol", "dup_tol_edges", "dup_min_run", "corner_window"):
             v = getattr(self, name)
             check(is_number(v) and v >= 0, "merge", name, v, "a number >= 0")
+        m = self.dup_tol_max
+        check(m is None or (is_number(m) and m >= 0), "merge", "dup_tol_max", m, "a number >= 0 or null")
         c = self.corner_angle_deg
         check(is_number(c) and 0 < c <= 180, "merge", "corner_angle_deg", c, "in (0, 180]")
 
-    def tolerance(self, topo) -> float:
-        """The near-duplicate tolerance used on ``topo`` (mesh units)."""
+    def tolerance_sharp(self, topo) -> float:
+        """The tolerance beside sharp boundary edges: ``max(dup_tol · diag, dup_tol_edges · mean
+        edge)``, not bounded by ``dup_tol_max`` (the stencil's spread is a mesh-resolution
+        effect: a crest line two edges off a sharp edge is that edge, seen through the stencil)."""
         return max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
+
+    def tolerance(self, topo) -> float:
+        """The near-duplicate tolerance used on ``topo`` (mesh units):
+        ``min(max(dup_tol · diag, dup_tol_edges · mean edge), dup_tol_max · diag)``."""
+        tol = max(self.dup_tol * topo.diagonal, self.dup_tol_edges * float(topo.edge_lengths.mean()))
+        return tol if self.dup_tol_max is None else min(tol, self.dup_tol_max * topo.diagonal)
 
 
 @dataclass
@@ -132,7 +154,8 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1))
 
 
-def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None):
+def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None,
+                           sharp_vertices=None, tol_sharp=None):
     """Drop the stretches of ``chains`` that run within ``tol`` of a higher-ranked curve.
 
     Parameters
@@ -143,17 +166,26 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     tol : distance below which two curves count as the same curve
     min_run : shortest near stretch that counts as doubling (default ``3 * tol``)
     normals : (n, 3) unit normals (default ``topo.vertex_normals``)
+    sharp_vertices, tol_sharp : boundary vertices on sharp edges, near which the tolerance is
+        ``tol_sharp`` (≥ ``tol``) instead: the curvature stencil spreads a sharp edge's curvature
+        over a couple of edge rings, so crest lines appear that far beside it on coarse meshes
 
     Returns
     -------
     pieces : list of ``(vertices, edge_kind)`` kept stretches, with the reconnection paths
         appended to the pieces' cut ends (edges of kind of the neighbouring chain edge)
-    stats : ``{"n_duplicate_runs": .., "n_chains_dropped": .., "n_reconnections": ..}``
+    stats : counts, by reason. ``n_chains_dropped`` (all chains removed) =
+        ``dup_dropped_near_boundary`` (within ``tol`` of patch boundaries everywhere) +
+        ``dup_dropped_near_crest`` (within ``tol`` everywhere, partly of a stronger chain only) +
+        ``dup_dropped_all_runs`` (nothing left once its doubling runs were cut out);
+        ``dup_chains_kept`` chains keep at least one piece; ``n_duplicate_runs`` doubling runs
+        were cut out of chains and ``n_reconnections`` cut ends reconnected.
     """
     P = topo.V
     N = topo.vertex_normals if normals is None else normals
     min_run = 3.0 * tol if min_run is None else min_run
-    stats = {"n_duplicate_runs": 0, "n_chains_dropped": 0, "n_reconnections": 0}
+    stats = dict.fromkeys(("n_chains_dropped", "dup_dropped_near_boundary", "dup_dropped_near_crest",
+                           "dup_dropped_all_runs", "dup_chains_kept", "n_duplicate_runs", "n_reconnections"), 0)
     if not chains:
         return [], stats
     B = np.unique(np.asarray(boundary_vertices, dtype=np.int64))
@@ -164,9 +196,13 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     bpartner = np.full(len(Q), -1, dtype=np.int64)
     if len(B):
         kq = min(4, len(B))
-        dist, idx = cKDTree(P[B]).query(P[Q], k=kq, distance_upper_bound=tol)
+        tb = np.full(len(B), float(tol))
+        if sharp_vertices is not None and tol_sharp is not None and tol_sharp > tol:
+            tb[np.isin(B, sharp_vertices)] = tol_sharp
+        dist, idx = cKDTree(P[B]).query(P[Q], k=kq, distance_upper_bound=float(tb.max()))
         dist, idx = dist.reshape(len(Q), kq), idx.reshape(len(Q), kq)
         ok = np.isfinite(dist)
+        ok[ok] = dist[ok] <= tb[idx[ok]]
         cand = B[np.where(ok, idx, 0)]
         ok &= np.einsum("qj,qkj->qk", N[Q], N[cand]) > 0
         first = np.argmax(ok, axis=1)
@@ -196,6 +232,8 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
         near = partner >= 0
         if near.all():  # lies within tol of kept curves everywhere: adds nothing, however short
             stats["n_chains_dropped"] += 1
+            by_boundary = (bpartner[o0:o1] >= 0).all()
+            stats["dup_dropped_near_boundary" if by_boundary else "dup_dropped_near_crest"] += 1
             continue
         seg = np.linalg.norm(P[c.vertices[1:]] - P[c.vertices[:-1]], axis=1)
         # a curve hovering at about tol flickers in and out: close gaps no longer than tol
@@ -215,7 +253,9 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
                 cuts[i1] = partner[i1]
         if not keep_e.any():
             stats["n_chains_dropped"] += 1
+            stats["dup_dropped_all_runs"] += 1
             continue
+        stats["dup_chains_kept"] += 1
         for e0, e1 in _runs(keep_e):
             pieces.append((c.vertices[e0:e1 + 2], np.asarray(c.edge_kind[e0:e1 + 1])))
             alive[o0 + e0:o0 + e1 + 2] = True
@@ -330,7 +370,7 @@ def split_at(verts, closed, cut) -> list[np.ndarray]:
 
 
 def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.0, corner_window=0.02,
-                    normals=None) -> MergeResult:
+                    normals=None, tol_sharp=None, sharp_angle_deg=30.0) -> MergeResult:
     """Patch boundaries of ``labels`` + ``chains`` → list of :class:`~swfg.wireframe.Curve`.
 
     Parameters
@@ -340,15 +380,19 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     chains : list of Chain (feature curves with their joined extensions)
     tol, min_run : near-duplicate tolerance and shortest doubled run (see
         :func:`remove_near_duplicates`)
+    tol_sharp, sharp_angle_deg : the tolerance near boundary edges of |dihedral| ≥ this angle
     corner_angle, corner_window : corner detection (see :func:`corner_indices`)
 
     Returns
     -------
-    MergeResult with the curves (kind by the majority of their edges' length, ``sharp`` unset)
-    and merge statistics.
+    MergeResult with the curves (kind by the majority of their edges' length; stage "crest" when
+    any edge is a feature edge, else "extension" when any is an extension edge, else "boundary";
+    ``sharp`` unset) and merge statistics.
     """
     Eb = patch_boundary_edges(topo, labels)
-    pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals)
+    sharp_e = patch_boundary_mask(topo, labels) & (np.degrees(np.abs(topo.dihedral)) >= sharp_angle_deg)
+    pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals,
+                                           sharp_vertices=np.unique(topo.edges[sharp_e]), tol_sharp=tol_sharp)
     steps, _ = chain_steps([v for v, _ in pieces])
     E = np.concatenate([Eb, steps]).astype(np.int64)
     code = np.concatenate([np.full(len(Eb), BOUNDARY)] + [np.asarray(k, dtype=np.int64) for _, k in pieces])
@@ -377,7 +421,11 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
         w = np.zeros((len(parts), 3))
         np.add.at(w, (owner, edge_code[ids]), topo.edge_lengths[ids])
         kinds = np.argmax(w, axis=1)
-        curves = [Curve(q, kind=KINDS[int(k)]) for q, k in zip(parts, kinds)]
+        # stage: a part with any crest edge was made by the crest stage (its extensions only
+        # join it to the network), one of extension edges only by the extension stage; the
+        # majority kind alone would call a short crest line with long extensions an extension
+        stage = np.where(w[:, FEATURE] > 0, FEATURE, np.where(w[:, EXTENSION] > 0, EXTENSION, BOUNDARY))
+        curves = [Curve(q, kind=KINDS[int(k)], stage=CHAIN_STAGES[int(g)]) for q, k, g in zip(parts, kinds, stage)]
     stats["n_corners"] = n_corners
     return MergeResult(curves=curves, stats=stats)
 
