@@ -24,7 +24,7 @@ methods:
     entry: "swfg.pipeline:extract"
     label: SWFG
     patches: true                 # also writes *.patches.npz (labels, search curve)
-    from_config:                  # parameters taken from the settings below
+    from_config: &swfg_from_config  # parameters taken from the settings below
       seed: seed
       ratio_threshold: reconstruction.sharp_ratio_threshold
       sharp_angle_deg: reconstruction.sharp_angle_deg
@@ -39,8 +39,7 @@ methods:
     label: SWFG+
     patches: true
     params: {boundaries: {straighten: true}}
-    from_config: {seed: seed, ratio_threshold: reconstruction.sharp_ratio_threshold,
-                  sharp_angle_deg: reconstruction.sharp_angle_deg}
+    from_config: *swfg_from_config
 
 # Per-model fixed SWFG patch count (bypasses the patch-count search), e.g. the paper's Table 1:
 #   fixed_patches: {buckle: 20, fighter: 29, gear: 43, holder: 20, latch: 86, mixer: 34,

@@ -150,7 +150,7 @@ def test_new_method_is_one_config_entry(tmp_path):
                                                      "params": {"angle_deg": 45}}}})
     plan = snakemake(work, "-n", "--cores", "2")
     assert "wildcards: method=mine, model=m1" in plan
-    assert re.search(r"evaluate\s+4\b", plan)  # swfg, dihedral, crest + mine
+    assert re.search(r"evaluate\s+5\b", plan)  # swfg, swfg_plus, dihedral, crest + mine
 
 
 def test_slurm_profile_dry_run_resolves(tmp_path):
