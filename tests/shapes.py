@@ -158,3 +158,15 @@ def grid(n=40):
 def row(idx, j, i0, i1):
     """Vertices (i, j) for i = i0..i1: a mesh-edge path along x."""
     return idx[i0:i1 + 1, j]
+
+
+def gmsh_cylinder(n_triangles: int = 20000):
+    """A gmsh (OpenCASCADE) cylinder of radius 1 and height 3, meshed to ``n_triangles``:
+    (V, F) before validation."""
+    from swfg.cad import gmsh_session, mesh_current_model
+
+    with gmsh_session() as g:
+        g.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1.0)
+        g.model.occ.synchronize()
+        cm = mesh_current_model(g, n_triangles)
+    return cm.V, cm.F

@@ -12,6 +12,7 @@ from swfg import methods
 from swfg import wireframe as wfm
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.mesh import Topology, load_mesh, normalize, validate
+from shapes import gmsh_cylinder
 
 FILLET = 0.1  # rounded cube: unit box, fillet radius
 
@@ -49,11 +50,7 @@ def rcube():
 @pytest.fixture(scope="module")
 def cylinder():
     """gmsh cylinder, radius 1, height 3: normalised by the diagonal sqrt(17)."""
-    with gmsh_session() as g:
-        g.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1.0)
-        g.model.occ.synchronize()
-        cm = mesh_current_model(g, 20000)
-    return _norm(cm.V, cm.F)
+    return _norm(*gmsh_cylinder())
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 from swfg.cad import gmsh_session, mesh_current_model
 from swfg.curvature import curvature, neighbourhoods, rms_curvature
 from swfg.mesh import Topology
-from shapes import topology
+from shapes import gmsh_cylinder, topology
 
 
 def torus_mesh(R=1.0, r=0.35, nu=200, nv=50):
@@ -31,11 +31,7 @@ def torus_mesh(R=1.0, r=0.35, nu=200, nv=50):
 
 @pytest.fixture(scope="module")
 def cylinder():
-    with gmsh_session() as g:
-        g.model.occ.addCylinder(0, 0, 0, 0, 0, 3, 1.0)
-        g.model.occ.synchronize()
-        cm = mesh_current_model(g, 20000)
-    return topology(cm.V, cm.F)
+    return topology(*gmsh_cylinder())
 
 
 def test_sphere_principal_curvatures():
