@@ -81,9 +81,12 @@ def test_slurm_run_matches_local(tmp_path):
     assert local.returncode == 0, local_out[-3000:]
     assert slurm.returncode == 0, (slurm.stdout + slurm.stderr)[-4000:]
     log = slurm.stdout + slurm.stderr
-    # every per-model job went through sbatch: 2 meshes, 3 methods x 2 models x (extract, evaluate)
+    # every per-model job went through sbatch: 2 meshes, every method x 2 models x (extract, evaluate)
+    import yaml
+
+    n_methods = len(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"])
     submitted = re.findall(r"has been submitted with SLURM jobid (\d+)", log)
-    assert len(set(submitted)) == 2 + 2 * 3 * 2, log[-3000:]
+    assert len(set(submitted)) == 2 + n_methods * 2 * 2, log[-3000:]
     # the failure-isolating runner's child process worked inside the slurm jobs
     runner_log = (tmp_path / "slurm/results/logs/evaluate/swfg/component8.log").read_text()
     assert re.search(r"done in [\d.]+ s", runner_log), runner_log
@@ -91,9 +94,9 @@ def test_slurm_run_matches_local(tmp_path):
     ours, theirs = _tables(tmp_path / "slurm/results"), _tables(tmp_path / "local/results")
     assert sorted(ours) == sorted(theirs) and "table2_distance.csv" in ours
     status = ours["status.csv"][1]
-    assert sorted(zip(status.Model, status.Status)) == [("broken", "failed")] * 3 + [("component8", "ok")] * 3
+    assert sorted(zip(status.Model, status.Status)) == [("broken", "failed")] * n_methods + [("component8", "ok")] * n_methods
     table2 = ours["table2_distance.csv"][1].set_index("Model")
-    assert pd.to_numeric(table2.loc["component8"], errors="coerce").notna().sum() >= 6  # real numbers
+    assert pd.to_numeric(table2.loc["component8"], errors="coerce").notna().sum() >= 2 * n_methods  # real numbers
     for name in ours:
         assert ours[name][0] == theirs[name][0], name
         pd.testing.assert_frame_equal(ours[name][1], theirs[name][1], check_exact=False, rtol=1e-9,
