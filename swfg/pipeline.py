@@ -5,9 +5,10 @@ Stages, with the names used in ``Wireframe.timing["stages"]``:
 1. ``curvature_s`` — per-vertex curvature (Eq. 7–9), computed once: the features of every
    candidate partition need it.
 2. ``vsa_s`` — patches (§3.3.1): VSA + coplanar merge + alpha separation + boundary relabelling
-   (:func:`swfg.patches.patches`) for a fixed proxy count, or for each n of the Fig. 6 search
-   (:mod:`swfg.search`); ``search_s`` is the rest of the search (the wireframes and objective of
-   the candidates not chosen).
+   (:func:`swfg.patches.patches`) for the fixed or chosen proxy count; ``search_s`` is the whole
+   Fig. 6 search (:mod:`swfg.search`: decimation to its proxy mesh, curvature there, every
+   candidate and its objective), after which the chosen n is extracted once at full resolution
+   (the stages here are that extraction's).
 3. ``smooth_s`` — Alg. 1 (§3.3.4) on the patch labels. It runs *before* the features, not after
    the extension as the paper's section order has it: Alg. 1 only moves boundary triangles, so
    nothing before it depends on it, and extensions must join the patch boundaries that end up in
@@ -159,6 +160,31 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats=stats, stages=stages)
 
 
+def search_patches(V, F, topo, p: SWFGParams, say=None):
+    """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh.
+
+    Returns
+    -------
+    chosen : Candidate on the proxy mesh (its ``n`` is the chosen proxy count)
+    curve : list of (n, objective) of every n tried
+    mesh : (Vs, Fs, topo_s) the proxy mesh the candidates and the objective were computed on
+    """
+    from .mesh import Topology
+
+    s = p.search
+    Vs, Fs, decimated = search_mod.proxy_mesh(V, F, s.proxy_faces)
+    ts = Topology(Vs, Fs) if decimated else topo
+    cs = curvature(ts)  # the features of every proxy candidate need it; computed once
+    if s.objective == "hausdorff":
+        objective = search_mod.hausdorff_objective(Vs, Fs, ts, ratio_threshold=p.ratio_threshold,
+                                                   samples_per_face=s.samples_per_face, seed=p.seed)
+    else:
+        objective = search_mod.energy_objective(ts)
+    ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
+    chosen, curve, _ = search_mod.search(lambda n, warm: candidate(ts, cs, p, n, warm), objective, s, ns, say)
+    return chosen, curve, (Vs, Fs, ts)
+
+
 # --------------------------------------------------------------------------------------------
 # entry point
 
@@ -176,7 +202,8 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
     Returns
     -------
     Extraction: the wireframe (``stats``: per-stage counts; ``timing["stages"]``: per-stage wall
-    times), the final patch labels, the search curve (None for a fixed n) and the proxy count.
+    times), the final patch labels, the search curve (None for a fixed n; its values are the
+    objective on the search's proxy mesh, :func:`search_patches`) and the proxy count.
     """
     p = params
     say = say or (lambda msg: None)
@@ -191,19 +218,21 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         best, curve = candidate(topo, curv, p, p.n_patches), None
         stages.update(best.stages)
     else:
+        chosen, curve, (_, _, proxy_topo) = search_patches(V, F, topo, p, say)
+        # the chosen n (and larger ones while they improve) at full resolution, warm-started from
+        # the proxy's partition
         s = p.search
-        if s.objective == "hausdorff":
-            objective = search_mod.hausdorff_objective(V, F, topo, ratio_threshold=p.ratio_threshold,
-                                                       samples_per_face=s.samples_per_face, seed=p.seed)
-        else:
-            objective = search_mod.energy_objective(topo)
+        objective = (search_mod.hausdorff_objective(V, F, topo, ratio_threshold=p.ratio_threshold,
+                                                    samples_per_face=s.samples_per_face, seed=p.seed)
+                     if s.objective == "hausdorff" else search_mod.energy_objective(topo))
         ns = search_mod.grid(s, int(topo.face_components.max()) + 1, len(F))
-        best, curve, spent = search_mod.search(lambda n, warm: candidate(topo, curv, p, n, warm),
-                                               objective, s, ns, say)
-        # VSA ran for every n; the other stages are the chosen candidate's; the rest is the search
-        stages.update(best.stages, vsa_s=spent["vsa_s"])
-        built = sum(v for k, v in best.stages.items() if k != "vsa_s")
-        stages["search_s"] = max(time.perf_counter() - t0 - spent["vsa_s"] - built, 0.0)
+        warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo)
+        best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
+                                             chosen.n, ns, warm, say)
+        # the chosen extraction's own stages; everything else (proxy search, the other
+        # confirmations, every objective) is the search
+        stages.update(best.stages)
+        stages["search_s"] = time.perf_counter() - t0 - sum(best.stages.values())
     n_patches = int(best.labels.max()) + 1
     say(f"patches: {n_patches} (from {best.n} proxies), Alg. 1 smoothing {stages['smooth_s']:.2f} s"
         + (f", search over {len(curve)} counts {stages['search_s']:.2f} s" if curve else ""))
@@ -211,5 +240,7 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
     say(f"features: {st['n_crest_lines']} crest lines, {st['n_crest_kept']} kept by beta, "
         f"{st['n_extensions_joined']} extensions joined, {st['n_extensions_dropped']} dropped")
     wf = Wireframe(curves=best.curves, stats=dict(st), timing={"stages": stages})
+    if curve is not None:
+        wf.stats["search_confirmed"] = [[int(n), h if np.isfinite(h) else None] for n, h in confirmed]
     search_curve = None if curve is None else [(n, h if np.isfinite(h) else None) for n, h in curve]
     return Extraction(wireframe=wf, labels=best.labels, search_curve=search_curve, n_proxies=best.n)

@@ -1,10 +1,28 @@
-"""The patch-count search of SWFG (paper §3.3.1, Fig. 6): loop, objective and stop rule.
+"""The patch-count search of SWFG (paper §3.3.1, Fig. 6): schedule, objective and stop rule.
 
-For n = n0, n0+step, … ≤ n_max the caller's ``build(n, warm_start)`` makes the whole SWFG result
-for n VSA proxies (patches, Alg. 1, features, merged wireframe: a :class:`Candidate`), warm-started
-from the previous n's VSA partition; the objective scores it — Fig. 6's Hausdorff distance between
-the mesh and the surface reconstructed from that wireframe, or the L2,1 energy — and the stop rule
-decides when the curve is stable. The chosen candidate comes back with its wireframe already built.
+Fig. 6 plots the objective — the Hausdorff distance between the mesh and the surface
+reconstructed from each candidate's wireframe — against the proxy count n and takes the n where
+the curve flattens. Our reading (:func:`choose`): among the n tried, the **smallest n whose
+objective is within** ``tol`` **(relative) of the best value seen**. Unlike "the first n of a
+stable run" it never keeps an n worse than one it has seen by more than ``tol`` (the old rule took
+n = 106, H 0.0067, on a screw part after seeing n = 82, H 0.0042), and a flat curve picks its
+start, not wherever sampling noise happens to make three steps look stable.
+
+The search is cheap because it runs on a **proxy mesh**: the mesh decimated (quadric edge
+collapse, ``fast_simplification``) to at most ``proxy_faces`` faces, with its own topology and
+curvature. For each n tried the caller's ``build(n, warm_start)`` makes the whole SWFG result on
+the proxy (a :class:`Candidate`: patches, Alg. 1, features, merged wireframe), warm-started from
+the nearest smaller n's VSA partition, and the objective is the Hausdorff between the proxy and
+the surface reconstructed on it (what :func:`swfg.evaluate.evaluate` reports for that wireframe
+on the proxy mesh with the search's sampling). The caller then extracts SWFG once at full
+resolution at the chosen n, warm-started from the proxy's partition carried over to the mesh
+(:func:`transfer_labels`), and then at a few larger n while the full-resolution objective still
+improves beyond ``tol`` (:func:`confirm`); the chosen full-resolution candidate is the result.
+
+Schedule (:func:`search`): a coarse pass over every ``coarse``-th n of the grid, in increasing
+order, until the choice has not changed for ``patience`` coarse steps (or the grid ends); then the
+grid points between the chosen n and the coarse point before it, since a smaller n may be within
+``tol`` too.
 """
 from __future__ import annotations
 
@@ -21,33 +39,52 @@ OBJECTIVES = ("hausdorff", "energy")
 class SearchParams:
     """The search over the VSA proxy count n (Fig. 6 steps by 3 on Raised; the other values are ours).
 
-    n0, step, n_max : the search tries n = n0, n0+step, ... ≤ n_max
-    tol, patience : stop once the objective's relative change stays below ``tol`` for ``patience``
-        steps; the first n of that stable run is kept. The defaults (3 %, 3 steps) ride out the
-        few-percent sampling noise of the Hausdorff and an early plateau while the first proxies
-        land on flat faces (a rounded cube: 0.067 for 10–16 proxies, then down to 0.039 at 31
-        proxies, where it settles)
+    n0, step, n_max : the grid n = n0, n0+step, ... ≤ n_max
+    tol : the stop rule's tolerance: the smallest n tried whose objective is within ``tol``
+        (relative) of the best value seen is chosen (:func:`choose`). 3 % is above the sampling
+        noise of the objective between neighbouring n (a few percent at 4 samples per face)
+    coarse, patience : the schedule (:func:`search`): a coarse pass over every ``coarse``-th
+        grid n until the choice has not changed for ``patience`` coarse steps, then the grid
+        points just below the choice. 3 coarse steps (27 proxies at the defaults) ride out an
+        early plateau while the first proxies land on flat faces (a rounded cube: 0.067 for 10–16
+        proxies, then down to 0.039 at 31)
     objective : "hausdorff" (Fig. 6: Hausdorff distance of the reconstruction from each
-        candidate's wireframe) or "energy" (the L2,1 energy of its patches; much faster)
+        candidate's wireframe) or "energy" (the L2,1 energy of its patches)
     samples_per_face : surface samples per face for the objective's Hausdorff (modest: the
         search compares candidates; the reported metrics use ≥ 10)
+    proxy_faces : the search runs on the mesh decimated to at most this many faces (None: on
+        the mesh itself); the chosen n is then extracted at full resolution. 5000 faces keep the
+        CAD features of the stand-ins and HexMe parts (chosen n and final H compared in the
+        README) at ~0.1 s per candidate
+    confirm : full-resolution confirmation (:func:`confirm`): the proxy's choice and then every
+        ``coarse``-th larger grid n are extracted and scored on the mesh itself until ``confirm``
+        of them in a row leave the choice unchanged (0: the proxy's choice is taken as it is).
+        The proxy's reconstruction error floor is higher than the mesh's, so its curve flattens
+        a few proxies early (gear stand-in: proxy n = 70, full-resolution H 0.0047 against
+        0.0023 at n = 79)
     """
 
     n0: int = 10
     step: int = 3
     n_max: int = 120
     tol: float = 0.03
+    coarse: int = 3
     patience: int = 3
     objective: str = "hausdorff"
     samples_per_face: float = 4.0
+    proxy_faces: int | None = 5000
+    confirm: int = 1
 
     def __post_init__(self):
-        for name in ("n0", "step", "n_max", "patience"):
+        for name in ("n0", "step", "n_max", "patience", "coarse"):
             check(getattr(self, name) >= 1, "search", name, getattr(self, name), ">= 1")
         check(self.objective in OBJECTIVES, "search", "objective", self.objective, f"one of {OBJECTIVES}")
         check(is_number(self.tol) and self.tol >= 0, "search", "tol", self.tol, "a number >= 0")
         check(is_number(self.samples_per_face) and self.samples_per_face > 0, "search",
               "samples_per_face", self.samples_per_face, "a number > 0")
+        check(self.confirm >= 0, "search", "confirm", self.confirm, ">= 0")
+        check(self.proxy_faces is None or self.proxy_faces >= 100, "search", "proxy_faces",
+              self.proxy_faces, ">= 100 or null (no proxy mesh)")
 
 
 @dataclass
@@ -70,73 +107,180 @@ class Candidate:
     stages: dict = field(default_factory=dict)
 
 
-def stop_index(values, tol: float, patience: int) -> int | None:
-    """The stop rule: once the last ``patience`` relative changes of ``values`` are all below
-    ``tol``, the index of the first value of that stable run; None while it is not stable.
+# --------------------------------------------------------------------------------------------
+# stop rule
 
-    ``values`` may hold inf (N.A. reconstructions); a change from or to inf is never stable.
+
+def choose(values, tol: float) -> int | None:
+    """The stop rule (Fig. 6 reading): the first index whose value is within ``tol`` (relative)
+    of the smallest finite value, i.e. ``v <= best + tol · |best|``; None when none is finite.
+
+    ``values`` are in increasing order of n; inf marks N.A. reconstructions (never chosen).
     """
     v = np.asarray(values, dtype=np.float64)
-    if len(v) <= patience:
+    ok = np.isfinite(v)
+    if not ok.any():
         return None
-    a, b = v[-patience - 1:-1], v[-patience:]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rel = np.abs(b - a) / np.maximum(np.abs(a), 1e-300)
-    return len(v) - 1 - patience if np.all(rel < tol) else None
+    best = v[ok].min()
+    return int(np.flatnonzero(ok & (v <= best + tol * abs(best)))[0])
+
+
+def settled(values, tol: float, patience: int) -> bool:
+    """True when the last ``patience`` values did not change the choice (:func:`choose`) made
+    before them: none was a new best far enough below to move it, and the choice is finite."""
+    if len(values) <= patience:
+        return False
+    c = choose(values[:len(values) - patience], tol)
+    return c is not None and choose(values, tol) == c
+
+
+# --------------------------------------------------------------------------------------------
+# grid and schedule
 
 
 def grid(params: SearchParams, n_min: int, m: int) -> range:
-    """The proxy counts tried: n0, n0+step, ... ≤ n_max, starting at least at ``n_min`` (one
-    proxy per mesh component) and never above the face count ``m`` (a tiny mesh still gets one n)."""
+    """The proxy counts that may be tried: n0, n0+step, ... ≤ n_max, starting at least at
+    ``n_min`` (one proxy per mesh component) and never above the face count ``m`` (a tiny mesh
+    still gets one n)."""
     n_max = min(params.n_max, m)
     return range(min(max(params.n0, n_min), n_max), n_max + 1, params.step)
 
 
 def search(build, objective, params: SearchParams, ns, say=None):
-    """Fig. 6: build and score a candidate for each n of ``ns`` until the stop rule holds.
+    """Fig. 6 on a coarse-to-fine schedule: build and score candidates, choose by :func:`choose`.
 
     Parameters
     ----------
-    build : callable ``build(n, warm_start) -> Candidate`` (``warm_start``: the previous raw labels
-        or None)
+    build : callable ``build(n, warm_start) -> Candidate`` (``warm_start``: the raw labels of
+        the largest smaller n built so far, or None)
     objective : callable ``objective(candidate) -> float`` (lower is better; inf for N.A.)
-    params : SearchParams
-    ns : the proxy counts, in order (:func:`grid`)
+    params : SearchParams (``tol``, ``coarse``, ``patience``, ``objective`` for messages)
+    ns : the proxy counts, increasing (:func:`grid`)
     say : optional ``say(message)`` after every n
 
     Returns
     -------
-    chosen : Candidate — the first n of the stable run, or the last n tried when none was stable
-    curve : list of (n, value) for every n tried
+    chosen : Candidate of the chosen n (the first n when every value is N.A.)
+    curve : list of (n, value) for every n tried, in increasing n
     spent : ``{stage: seconds}`` summed over the stages of every candidate built
     """
-    curve, kept, spent = [], [], {}
-    raw, pick = None, None
-    for n in ns:
-        cand = build(n, raw)
-        raw = cand.raw
+    ns = list(ns)
+    if not ns:
+        raise ValueError("nothing to search: no proxy count in range")
+    built, value, spent = {}, {}, {}
+
+    def visit(i):
+        lower = [j for j in built if j < i]
+        cand = build(ns[i], built[max(lower)].raw if lower else None)
         for k, t in cand.stages.items():
             spent[k] = spent.get(k, 0.0) + t
-        value = float(objective(cand))
-        curve.append((n, value))
-        kept.append(cand)
+        built[i], value[i] = cand, float(objective(cand))
         if say:
-            say(f"search: n = {n}: {len(cand.curves)} curves, "
-                f"{params.objective} {value:.5g}" if np.isfinite(value) else f"search: n = {n}: N.A.")
-        pick = stop_index([v for _, v in curve], params.tol, params.patience)
-        if pick is not None:
+            say(f"search: n = {ns[i]}: {len(cand.curves)} curves, {params.objective} {value[i]:.5g}"
+                if np.isfinite(value[i]) else f"search: n = {ns[i]}: N.A.")
+
+    coarse = list(range(0, len(ns), params.coarse))
+    for i in coarse:
+        visit(i)
+        if settled([value[j] for j in coarse if j <= i], params.tol, params.patience):
             break
-        # only the last `patience` candidates can still start a stable run
-        kept = kept[-params.patience:]
-    if not curve:
-        raise ValueError("nothing to search: no proxy count in range")
-    chosen = kept[-1 - params.patience] if pick is not None else kept[-1]
-    return chosen, curve, spent
+    # fine pass: the grid points between the coarse choice and the coarse point before it
+    tried = sorted(value)
+    c = tried[choose([value[j] for j in tried], params.tol) or 0]
+    for i in range(max(c - params.coarse + 1, 0), c):
+        visit(i)
+    tried = sorted(value)
+    pick = tried[choose([value[j] for j in tried], params.tol) or 0]
+    return built[pick], [(ns[j], value[j]) for j in tried], spent
+
+
+def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start=None, say=None):
+    """Full-resolution confirmation of a proxy choice: score ``n_start`` and then every
+    ``coarse``-th larger n of ``ns`` on the mesh itself, until ``params.confirm`` values in a row
+    leave the choice (:func:`choose`) unchanged or the grid ends.
+
+    Parameters
+    ----------
+    build : callable ``build(n, warm_start) -> Candidate`` at full resolution
+    objective : callable ``objective(candidate) -> float`` on the mesh itself
+    n_start : the proxy search's choice
+    ns : the full-resolution grid (:func:`grid`), increasing
+    warm_start : raw labels for ``n_start`` (the proxy's partition carried over,
+        :func:`transfer_labels`); each later n starts from the previous one's raw labels
+
+    Returns
+    -------
+    chosen : Candidate, curve : list of (n, value) of every n scored
+    """
+    ns = [n for n in ns if n > n_start][params.coarse - 1::params.coarse]
+    todo = [n_start] + (ns if params.confirm else [])
+    cands, values = [], []
+    for n in todo:
+        cands.append(build(n, cands[-1].raw if cands else warm_start))
+        values.append(float(objective(cands[-1])))
+        if say:
+            say(f"search: confirm n = {n} at full resolution: {params.objective} {values[-1]:.5g}")
+        if params.confirm and settled(values, params.tol, params.confirm):
+            break
+    if params.confirm == 0:
+        return cands[0], list(zip(todo[:1], values))
+    return cands[choose(values, params.tol) or 0], [(c.n, v) for c, v in zip(cands, values)]
+
+
+# --------------------------------------------------------------------------------------------
+# proxy mesh and objectives
+
+
+def proxy_mesh(V, F, max_faces: int | None):
+    """The mesh the search runs on: ``(V, F)`` decimated to at most ``max_faces`` faces by
+    quadric edge collapse (fast_simplification), validated; the mesh itself when it is already
+    that small, ``max_faces`` is None, or no decimation up to 1.5 × ``max_faces`` is a valid
+    manifold mesh.
+
+    Returns
+    -------
+    Vs, Fs, decimated : bool
+    """
+    from .errors import MeshError
+    from .mesh import validate
+
+    if max_faces is None or len(F) <= max_faces:
+        return V, F, False
+    import fast_simplification
+
+    # agg=3: a less aggressive collapse schedule than the default 7, same speed; a decimation
+    # with non-manifold edges (4 of them on the fighter stand-in at agg 7) is retried larger
+    for target in (max_faces, int(1.25 * max_faces), int(1.5 * max_faces)):
+        if target >= len(F):
+            break
+        Vs, Fs = fast_simplification.simplify(np.ascontiguousarray(V, dtype=np.float64),
+                                              np.ascontiguousarray(F, dtype=np.int32), target_count=target, agg=3)
+        try:
+            Vs, Fs, _ = validate(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), "search proxy")
+        except MeshError:
+            continue
+        return Vs, Fs, True
+    return V, F, False
+
+
+def transfer_labels(proxy_topo, labels, topo) -> np.ndarray:
+    """Carry per-face labels of the proxy mesh over to the mesh: each face takes the label of
+    the proxy face whose centroid is nearest to its own (a warm start; VSA restores
+    connectivity and relaxes it). The proxy's partition comes from the search's warm-start chain,
+    which on the gear stand-in gives a full-resolution H of 0.0023 at n = 79 where a cold start
+    (hierarchical seeding) gives 0.0050, and it skips the seeding, the costliest VSA step."""
+    from scipy.spatial import cKDTree
+
+    if proxy_topo is topo:
+        return np.asarray(labels, dtype=np.int64)
+    _, idx = cKDTree(proxy_topo.face_centroids).query(topo.face_centroids)
+    return np.asarray(labels, dtype=np.int64)[idx]
 
 
 def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face: float, seed: int):
-    """Fig. 6's objective: the Hausdorff distance between the mesh and the surface reconstructed
-    from a candidate's wireframe (same reconstruction rule as the evaluation), inf when N.A."""
+    """Fig. 6's objective: the Hausdorff distance between the mesh ``(V, F)`` (for the search:
+    the proxy mesh) and the surface reconstructed from a candidate's wireframe on it (same
+    reconstruction rule as the evaluation), inf when N.A."""
     from .metrics import surface_distance
     from .reconstruct import reconstruct
     from .wireframe import Wireframe
@@ -146,7 +290,9 @@ def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face:
                           sharp_ratio_threshold=ratio_threshold, topo=topo)
         if rec.status != "ok":
             return float("inf")
-        return surface_distance(rec.V, rec.F, V, F, samples_per_face=samples_per_face, seed=seed)["hausdorff"]
+        # the argument order of swfg.evaluate.evaluate: each direction's samples are seeded by
+        # their position, so the swapped order measured other samples (0.0035311 vs 0.0035349)
+        return surface_distance(V, F, rec.V, rec.F, samples_per_face=samples_per_face, seed=seed)["hausdorff"]
 
     return objective
 

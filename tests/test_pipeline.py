@@ -253,23 +253,56 @@ def test_patch_betas_are_crest_beta_per_patch(meshes):
 
 def test_search_curve_is_the_reconstruction_hausdorff_of_each_candidate(meshes):
     from swfg.evaluate import evaluate
+    from swfg.pipeline import search_patches
 
     V, F = meshes("l_block")
-    params = {"search": {"n0": 4, "step": 3, "n_max": 13, "patience": 1, "tol": 0.5}}
+    params = {"search": {"n0": 4, "step": 3, "n_max": 22, "patience": 1, "tol": 0.5, "proxy_faces": 2000}}
     wf, labels, ext = extract_full(V, F, params)
     curve = wf.stats["search_curve"]
-    assert len(curve) >= 2 and [n for n, _ in curve] == list(range(4, 4 + 3 * len(curve), 3))
-    assert ext.n_proxies in [n for n, _ in curve]
-    # the chosen candidate's objective is exactly what evaluate() measures for its wireframe
-    # with the search's sampling (an independent path: files-level reconstruction + MeshLab)
-    p = SWFGParams()
-    h = dict(curve)[ext.n_proxies]
+    assert len(curve) >= 2 and all(n in range(4, 23, 3) for n, _ in curve)
+    # the chosen full-resolution candidate's objective is exactly what evaluate() measures for
+    # the final wireframe with the search's sampling (an independent path: files-level
+    # reconstruction + MeshLab)
+    p = from_dict(SWFGParams, params)
+    confirmed = dict(wf.stats["search_confirmed"])
     res = evaluate(V, F, wf, samples_per_face=p.search.samples_per_face, seed=p.seed)
-    assert res["status"] == "ok" and h == res["hausdorff"]
+    assert res["status"] == "ok" and confirmed[ext.n_proxies] == res["hausdorff"]
+    # and the proxy curve is the same measure of the proxy candidate on the proxy mesh
+    chosen, pcurve, (Vs, Fs, _) = search_patches(V, F, Topology(V, F), p)
+    assert len(Fs) <= 2000 and [list(x) for x in pcurve] == curve
+    res = evaluate(Vs, Fs, wfm.Wireframe(curves=chosen.curves), samples_per_face=p.search.samples_per_face,
+                   seed=p.seed)
+    assert res["status"] == "ok" and dict(pcurve)[chosen.n] == res["hausdorff"]
     assert wf.stats["n_patches"] == len(np.unique(labels))
     assert wf.timing["stages"]["search_s"] > 0
     assert_invariants(wf, V, F)
     dumps_json(wfm.to_dict(wf))  # refuses NaN/inf: N.A. points must be None
+
+
+def _edge_set(wf):
+    return set(map(tuple, np.sort(wf.edges(), axis=1).tolist()))
+
+
+@pytest.mark.parametrize("scale,shift", [(1e-9, 0.0), (1e-9, 3e-9), (1e-3, 0.7), (1e9, 3e9), (7.3, -2.1)])
+def test_search_is_invariant_under_similarity_transforms(meshes, scale, shift):
+    # issue 11.5: after normalisation the transformed mesh differs from the original by last
+    # bits only (≤ 1e-13 here); the searched wireframe must stay the same (≥ 99 % shared edges)
+    V, F = meshes("l_block")
+    W = normalize(V * scale + shift)[0]
+    assert np.abs(W - V).max() < 1e-12
+    ref, _, e0 = extract_full(V, F)
+    got, _, e1 = extract_full(W, F)
+    a, b = _edge_set(ref), _edge_set(got)
+    assert e1.n_proxies == e0.n_proxies
+    assert len(a & b) >= 0.99 * max(len(a), len(b))
+
+
+def test_partition_at_fixed_n_is_invariant_under_similarity_transforms(meshes):
+    V, F = meshes("torus")
+    ref = extract_full(V, F, {"n_patches": 30})[1]
+    for scale, shift in [(1e-9, 0.0), (1e9, 3e9)]:
+        got = extract_full(normalize(V * scale + shift)[0], F, {"n_patches": 30})[1]
+        assert (got == ref).mean() >= 0.99
 
 
 # --------------------------------------------------------------------------------------------

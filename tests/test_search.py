@@ -1,5 +1,6 @@
-"""The patch-count search (swfg.search, Fig. 6): the stop rule on hand-made objective curves and
-the loop with a stand-in candidate builder (the real one is tested in test_pipeline)."""
+"""The patch-count search (swfg.search, Fig. 6): the stop rule on hand-made objective curves,
+the coarse-to-fine schedule with a stand-in candidate builder, and the proxy mesh (the real
+builder is tested in test_pipeline)."""
 from __future__ import annotations
 
 import math
@@ -12,7 +13,8 @@ from swfg.search import Candidate, SearchParams
 
 
 def run(values, **kw):
-    """The search over n = 6, 9, ... with objective values given in order; (chosen n, curve, built)."""
+    """The search over n = 6, 9, ... whose objective at the i-th grid n is ``values[i]``;
+    (chosen n, curve, built) with ``built`` the (n, warm-start n) of every build in order."""
     built = []
 
     def build(n, warm):
@@ -20,28 +22,80 @@ def run(values, **kw):
         return Candidate(n=n, raw=np.array([n]), labels=np.zeros(1, int), curves=[], stats={},
                          stages={"vsa_s": 0.0})
 
-    vals = iter(values)
     p = SearchParams(**{"n0": 6, "step": 3, "n_max": 6 + 3 * (len(values) - 1), **kw})
-    chosen, curve, spent = search.search(build, lambda c: next(vals), p, search.grid(p, 1, 10_000))
+    ns = search.grid(p, 1, 10_000)
+    by_n = dict(zip(ns, values))
+    chosen, curve, spent = search.search(build, lambda c: by_n[c.n], p, ns)
     return chosen.n, curve, built
 
 
-def test_stops_at_the_first_n_of_a_stable_run_and_warm_starts():
-    n, curve, built = run([10.0, 5.0, 3.0, 2.99, 2.985, 1.0, 1.0], tol=0.02, patience=2)
-    assert [v for _, v in curve] == [10.0, 5.0, 3.0, 2.99, 2.985]  # stopped once stable
-    assert n == 12  # 3.0: the first of the stable run 3.0, 2.99, 2.985
-    assert built == [(6, None), (9, 6), (12, 9), (15, 12), (18, 15)]  # each n from the previous
+# --------------------------------------------------------------------------------------------
+# the rule: smallest n within tol of the best seen
 
 
-def test_without_a_stable_run_the_last_n_is_kept():
-    n, curve, _ = run([5.0, 4.0, 3.0, 2.0], tol=0.01, patience=2)
+def test_plateau_picks_its_start():
+    assert search.choose([5.0, 3.0, 1.0, 1.01, 0.99, 1.02, 1.0], tol=0.03) == 2
+
+
+def test_noise_below_tol_does_not_move_the_choice():
+    rng = np.random.default_rng(0)
+    v = np.r_[4.0, 2.0, 1.0 + 0.01 * rng.standard_normal(30)]  # 1 % noise on the plateau, tol 3 %
+    assert search.choose(v, tol=0.03) == 2
+
+
+def test_early_dip_is_kept_over_a_later_worse_plateau():
+    # the screw part (HexMe i30o): n = 82 had H 0.0042, then a stable run of 0.0067 from n = 106;
+    # the old rule kept the start of the stable run
+    v = [0.02, 0.0042, 0.0061, 0.0067, 0.0067, 0.0068, 0.0067]
+    assert search.choose(v, tol=0.03) == 1
+    n, _, _ = run(v, coarse=1, patience=3)
+    assert n == 9
+
+
+def test_a_later_clear_improvement_moves_the_choice():
+    v = [0.067, 0.067, 0.066, 0.05, 0.039, 0.0395, 0.0392]  # rounded cube: plateau, then lower
+    assert search.choose(v, tol=0.03) == 4
+
+
+def test_na_values_are_never_chosen():
+    assert search.choose([math.inf, math.inf], tol=0.5) is None
+    assert search.choose([math.inf, 2.0, 1.0], tol=0.0) == 2
+    n, curve, _ = run([math.inf] * 4, coarse=1, patience=2)
+    assert n == 6 and len(curve) == 4  # nothing to choose: every n tried, the first kept
+
+
+def test_settled_after_patience_values_that_leave_the_choice():
+    assert not search.settled([3.0, 1.0, 1.01], tol=0.03, patience=2)  # not enough values after 1.0
+    assert search.settled([3.0, 1.0, 1.01, 1.02], tol=0.03, patience=2)
+    assert not search.settled([3.0, 1.0, 1.01, 0.5], tol=0.03, patience=2)  # a new best moved it
+    assert not search.settled([math.inf, math.inf, math.inf], tol=0.03, patience=1)
+
+
+# --------------------------------------------------------------------------------------------
+# the schedule
+
+
+def test_sequential_schedule_stops_after_patience_and_warm_starts():
+    n, curve, built = run([10.0, 5.0, 3.0, 2.99, 2.985, 3.01, 1.0], tol=0.02, coarse=1, patience=3)
+    assert [v for _, v in curve] == [10.0, 5.0, 3.0, 2.99, 2.985, 3.01]  # 3 values after the choice
+    assert n == 12  # 3.0 is within 2 % of the best seen, 2.985
+    assert built == [(6, None), (9, 6), (12, 9), (15, 12), (18, 15), (21, 18)]
+
+
+def test_without_settling_the_whole_grid_is_tried():
+    n, curve, _ = run([5.0, 4.0, 3.0, 2.0], tol=0.01, coarse=1, patience=2)
     assert n == 15 and len(curve) == 4
 
 
-def test_na_values_are_never_stable():
-    assert search.stop_index([math.inf, math.inf, math.inf], tol=0.5, patience=2) is None
-    assert search.stop_index([1.0, math.inf, 1.0, 1.0], tol=0.5, patience=2) is None
-    assert search.stop_index([1.0, math.inf, 1.0, 1.0, 1.0], tol=0.5, patience=2) == 2
+def test_coarse_pass_then_the_grid_points_below_its_choice():
+    # grid 6, 9, ..., 42; coarse pass every third n: 6, 15, 24, 33, 42
+    v = {6: 5.0, 9: 4.0, 12: 1.01, 15: 1.0, 18: 1.0, 21: 1.0, 24: 1.02, 27: 1.0, 30: 1.0, 33: 1.01,
+         36: 1.0, 39: 1.0, 42: 0.995}
+    n, curve, built = run(list(v.values()), tol=0.03, coarse=3, patience=2)
+    assert [m for m, _ in built] == [6, 15, 24, 33, 9, 12]  # settled after 33; then 9 and 12
+    assert dict(built)[9] == 6 and dict(built)[12] == 9  # warm start: the largest smaller n built
+    assert n == 12  # 1.01 is within 3 % of the best, 1.0
+    assert [m for m, _ in curve] == [6, 9, 12, 15, 24, 33]  # the curve in increasing n
 
 
 def test_grid_clamps_to_components_and_faces():
@@ -52,7 +106,64 @@ def test_grid_clamps_to_components_and_faces():
     assert list(search.grid(SearchParams(n0=20), 1, 12)) == [12]  # a tiny mesh still gets one n
 
 
-@pytest.mark.parametrize("bad", [{"n0": 0}, {"tol": -1.0}, {"objective": "rms"}, {"samples_per_face": 0}])
+@pytest.mark.parametrize("bad", [{"n0": 0}, {"tol": -1.0}, {"objective": "rms"}, {"samples_per_face": 0},
+                                 {"coarse": 0}, {"proxy_faces": 10}])
 def test_bad_parameters(bad):
     with pytest.raises(ValueError):
         SearchParams(**bad)
+
+
+# --------------------------------------------------------------------------------------------
+# the proxy mesh
+
+
+def test_proxy_mesh_is_a_valid_decimation_or_the_mesh_itself():
+    import trimesh
+
+    from swfg.mesh import Topology, normalize, validate
+
+    tm = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
+    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
+    V = normalize(V)[0]
+    Vs, Fs, dec = search.proxy_mesh(V, F, 2000)
+    assert dec and 1500 <= len(Fs) <= 2000
+    Topology(Vs, Fs)  # builds: manifold
+    assert np.abs(np.linalg.norm(Vs - Vs.mean(0), axis=1) - np.linalg.norm(V - V.mean(0), axis=1).mean()).max() < 0.02
+    same = search.proxy_mesh(V, F, 50_000)
+    assert same[0] is V and same[1] is F and not same[2]
+    assert search.proxy_mesh(V, F, None)[2] is False
+
+
+def test_confirm_walks_up_while_full_resolution_improves():
+    built = []
+
+    def build(n, warm):
+        built.append((n, None if warm is None else int(warm[0])))
+        return Candidate(n=n, raw=np.array([n]), labels=np.zeros(1, int), curves=[], stats={})
+
+    full = {10: 3.0, 19: 2.0, 28: 1.0, 37: 0.995, 46: 0.5}
+    p = SearchParams(n0=10, step=3, n_max=46, coarse=3, confirm=1)
+    ns = search.grid(p, 1, 10_000)
+    chosen, curve = search.confirm(build, lambda c: full[c.n], p, 10, ns, warm_start=np.array([-1]))
+    assert [n for n, _ in built] == [10, 19, 28, 37]  # 37 left the choice (28) unchanged: stop
+    assert [w for _, w in built] == [-1, 10, 19, 28]  # the proxy's labels, then the chain
+    assert chosen.n == 28 and curve == [(10, 3.0), (19, 2.0), (28, 1.0), (37, 0.995)]
+    chosen, curve = search.confirm(build, lambda c: full[c.n], SearchParams(confirm=0), 19, ns)
+    assert chosen.n == 19 and curve == [(19, 2.0)]  # no confirmation: the proxy's choice
+
+
+def test_transfer_labels_follows_the_nearest_proxy_face():
+    import trimesh
+
+    from swfg.mesh import Topology, normalize, validate
+
+    tm = trimesh.creation.icosphere(subdivisions=4)
+    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
+    V = normalize(V)[0]
+    topo = Topology(V, F)
+    Vs, Fs, _ = search.proxy_mesh(V, F, 600)
+    ts = Topology(Vs, Fs)
+    octant = lambda c: (c[:, 0] > 0) + 2 * (c[:, 1] > 0) + 4 * (c[:, 2] > 0)  # noqa: E731
+    got = search.transfer_labels(ts, octant(ts.face_centroids), topo)
+    assert (got == octant(topo.face_centroids)).mean() > 0.9  # only faces along the cuts differ
+    assert search.transfer_labels(topo, np.arange(len(F)), topo).tolist() == list(range(len(F)))
