@@ -1,5 +1,6 @@
-"""Issue 14 bars: ``swfg evaluate`` at 1M triangles ≤ 30 s wall and ≤ 3 GB peak RSS; log-log
-slope of its time from 25k to 1M triangles ≤ 1.15.
+"""Issue 14 bars: ``swfg evaluate`` at 1M triangles ≤ 30 s wall and ≤ 3 GB peak RSS; SWFG with
+the patch-count search ≤ 60 s and at a fixed n = 50 ≤ 20 s at 1M; log-log slope of each from 25k
+to 1M triangles ≤ 1.15. The dihedral baseline is measured beside them.
 
 Meshes: tori from ``trimesh.creation.torus`` (major:minor sections 2:1) at 25k, 100k, 250k and
 1M triangles (``SCALING_SIZES=25000,...,2000000`` to change), written as PLY once per size; the
@@ -14,7 +15,7 @@ Each (series, size) point runs in a fresh interpreter (``python -m bench.bench_s
 200 ms: the two distance workers run at the same time and share their parent's pages). The
 load average is recorded beside each point, since the machine is shared.
 
-Series are ``SERIES``: name → callable ``fn(mesh_path, wire_path, workdir) -> dict`` run inside
+Series are ``SERIES`` (``SCALING_SERIES=swfg_fixed,swfg_search`` to run some): name → callable ``fn(mesh_path, wire_path, workdir) -> dict`` run inside
 the fresh process (the dict is stored with the point). Add a method's extraction or evaluation
 by adding an entry; the plot draws every series.
 """
@@ -33,7 +34,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "bench"
 SIZES = (25_000, 100_000, 250_000, 1_000_000)
-BARS = {"evaluate_1M_wall_s": 30.0, "evaluate_1M_peak_rss_mb": 3072.0, "slope": 1.15}
+BARS = {"evaluate_1M_wall_s": 30.0, "evaluate_1M_peak_rss_mb": 3072.0, "slope": 1.15,
+        "swfg_fixed_1M_wall_s": 20.0, "swfg_search_1M_wall_s": 60.0}
 
 
 # --------------------------------------------------------------------------------------------
@@ -126,8 +128,40 @@ def series_reconstruct(mesh, wire, workdir) -> dict:
     return {"status": rec.status, "inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"]}
 
 
+def _extraction(mesh, entry: str, params: dict) -> dict:
+    """One method's extraction as the workflow runs it (``swfg.methods.run``: the mesh read
+    first, the call measured inside), the process's imports and mesh reading included outside."""
+    from swfg.mesh import load_mesh
+    from swfg.methods import run
+
+    V, F, _ = load_mesh(mesh, repair=False)
+    ext = run(entry, V, F, params)
+    t = ext.wireframe.timing["measured"]
+    out = {"inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"], "n_curves": len(ext.wireframe.curves)}
+    if ext.n_proxies is not None:
+        out.update(n_proxies=int(ext.n_proxies),
+                   stages={k: round(v, 3) for k, v in ext.wireframe.timing["stages"].items()})
+    return out
+
+
+def series_swfg_fixed(mesh, wire, workdir) -> dict:
+    """SWFG at a fixed n = 50 (issue 14 bar at 1M: ≤ 20 s)."""
+    return _extraction(mesh, "swfg.pipeline:extract", {"n_patches": 50})
+
+
+def series_swfg_search(mesh, wire, workdir) -> dict:
+    """SWFG with the patch-count search, the default (issue 14 bar at 1M: ≤ 60 s)."""
+    return _extraction(mesh, "swfg.pipeline:extract", {})
+
+
+def series_dihedral(mesh, wire, workdir) -> dict:
+    """The dihedral-angle baseline."""
+    return _extraction(mesh, "baselines.dihedral:extract", {})
+
+
 #: name → callable(mesh_path, wire_path, workdir) -> dict, each measured in a fresh process
-SERIES = {"evaluate": series_evaluate, "reconstruct": series_reconstruct}
+SERIES = {"evaluate": series_evaluate, "reconstruct": series_reconstruct, "swfg_fixed": series_swfg_fixed,
+          "swfg_search": series_swfg_search, "dihedral": series_dihedral}
 
 
 # --------------------------------------------------------------------------------------------
@@ -196,7 +230,7 @@ def plot(result: dict, path: Path) -> None:
     ax.text(ax.get_xlim()[0] * 1.1, BARS["evaluate_1M_wall_s"] * 1.08, "30 s bar at 1M", color="grey", fontsize=8)
     ax.set_xlabel("triangles")
     ax.set_ylabel("seconds (fresh process, I/O included)")
-    ax.set_title("swfg evaluate scaling (tori, ~5 % pinned; slopes 25k–1M)", fontsize=10)
+    ax.set_title("scaling on tori (evaluate: ~5 % pinned); slopes 25k–1M", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -207,7 +241,7 @@ def plot(result: dict, path: Path) -> None:
 
 def run(sizes=None, series=None) -> dict:
     sizes = sizes or tuple(int(s) for s in os.environ.get("SCALING_SIZES", "").split(",") if s) or SIZES
-    names = series or list(SERIES)
+    names = series or [n for n in os.environ.get("SCALING_SERIES", "").split(",") if n] or list(SERIES)
     workdir = Path(os.environ.get("SCALING_WORKDIR") or tempfile.mkdtemp(prefix="swfg-scaling-"))
     workdir.mkdir(parents=True, exist_ok=True)
     result = {"sizes": list(sizes), "series": {}, "workdir": str(workdir), "bars": BARS}
@@ -236,6 +270,16 @@ def run(sizes=None, series=None) -> dict:
             checks["evaluate_1M_wall_s<=30"] = at_1m[0]["wall_s"] <= BARS["evaluate_1M_wall_s"]
             checks["evaluate_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["evaluate_1M_peak_rss_mb"]
         result["checks"] = checks
+    for name in ("swfg_fixed", "swfg_search"):
+        s = result["series"].get(name)
+        if s:
+            at_1m = [p for p in s["points"] if p["n_triangles_target"] == 1_000_000]
+            checks = result.setdefault("checks", {})
+            checks[f"{name}_slope_wall<=1.15"] = s["slope_wall"] <= BARS["slope"]
+            if at_1m:
+                bar = BARS[f"{name}_1M_wall_s"]
+                checks[f"{name}_1M_wall_s<={bar:g}"] = at_1m[0]["wall_s"] <= bar
+                checks[f"{name}_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["evaluate_1M_peak_rss_mb"]
     return result
 
 
