@@ -29,6 +29,9 @@ from .params import check, is_number
 
 SEEDINGS = ("hierarchical", "incremental", "random")
 
+#: errors and energies closer than this fraction of the mesh's area scale are ties (see :func:`quantum`)
+TIE_RESOLUTION = 1e-9
+
 
 @dataclass
 class VSAParams:
@@ -107,7 +110,8 @@ def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
     area = np.bincount(labels, weights=topo.face_areas, minlength=k)
     weak = norm <= 1e-9 * np.maximum(area, 1e-300)
     if weak.any():
-        order = np.lexsort((-topo.face_areas, labels))  # per label, largest face first
+        # per label, largest face first (areas within the tie quantum: lowest id)
+        order = np.lexsort((-_q(topo.face_areas, quantum(topo)[0]), labels))
         first = order[np.searchsorted(labels[order], np.flatnonzero(weak))]
         S[weak] = topo.face_normals[first]
         norm[weak] = 1.0
@@ -131,6 +135,27 @@ def energy(topo: Topology, labels, proxies=None) -> float:
     if proxies is None:
         proxies = fit_proxies(topo, labels)
     return float(face_errors(topo, labels, proxies).sum())
+
+
+def quantum(topo) -> tuple[float, float]:
+    """The resolution at which VSA compares L2,1 quantities: (face-error quantum, energy quantum)
+    = ``TIE_RESOLUTION`` × (mean face area, total area).
+
+    Errors are areas times squared normal differences (≤ 4), so they scale with the mesh and the
+    quanta do too. On CAD meshes many faces and regions tie exactly in exact arithmetic (coplanar
+    faces, the teeth of a gear); last-bit noise of the coordinates (≈ 1e-16 relative, e.g. from
+    a similarity transform and renormalisation) then decided every such tie, and one different
+    seed cascades: 1-ulp noise on the gear stand-in at n = 43 shared only 48-64 % of the
+    wireframe edges. Rounded to these quanta the ties are exact and go to the lowest face or
+    region index; noise straddles a quantum boundary with probability ≈ 1e-7 per comparison.
+    """
+    a = topo.face_areas
+    return TIE_RESOLUTION * float(a.mean()), TIE_RESOLUTION * float(a.sum())
+
+
+def _q(x, step):
+    """``x`` rounded to a multiple of ``step`` (exact ties, see :func:`quantum`)."""
+    return np.round(np.asarray(x) / step) * step
 
 
 @njit(cache=True)
@@ -270,10 +295,11 @@ def _pop(keys, pay, size):
 
 
 @njit(cache=True)
-def _flood(seeds, proxies, normals, areas, nbr, out):
+def _flood(seeds, proxies, normals, areas, nbr, out, q):
     """Grow regions from ``seeds`` in order of the face's own error against the proxy (not an
-    accumulated cost; DESIGN §5.1). ``out`` (m,) must be -1; on return every face reachable from a
-    seed holds its proxy index."""
+    accumulated cost; DESIGN §5.1), rounded to the quantum ``q`` (:func:`quantum`) so that tied
+    errors pop in the (deterministic) order they were pushed. ``out`` (m,) must be -1; on return
+    every face reachable from a seed holds its proxy index."""
     k = seeds.shape[0]
     cap = 3 * out.shape[0] + k + 1
     keys = np.empty(cap)
@@ -299,7 +325,7 @@ def _flood(seeds, proxies, normals, areas, nbr, out):
                 for c in range(3):
                     d = normals[h, c] - proxies[lab, c]
                     e += d * d
-                key = areas[h] * e
+                key = np.round(areas[h] * e / q) * q
                 if key < pend[h]:
                     pend[h] = key
                     size = _push(keys, pay, size, key, h * k + lab)
@@ -307,9 +333,9 @@ def _flood(seeds, proxies, normals, areas, nbr, out):
 
 
 @njit(cache=True)
-def _best_faces(labels, normals, areas, proxies):
-    """Per proxy, the face labelled with it that has the smallest error against it (ties: lowest
-    id); one pass instead of a sort."""
+def _best_faces(labels, normals, areas, proxies, q):
+    """Per proxy, the face labelled with it that has the smallest error against it, errors rounded
+    to the quantum ``q`` (ties: lowest id); one pass instead of a sort."""
     k = proxies.shape[0]
     best = np.full(k, np.inf)
     arg = np.full(k, -1, np.int64)
@@ -319,7 +345,7 @@ def _best_faces(labels, normals, areas, proxies):
         for c in range(3):
             d = normals[f, c] - proxies[l, c]
             e += d * d
-        e *= areas[f]
+        e = np.round(e * areas[f] / q) * q
         if e < best[l]:
             best[l] = e
             arg[l] = f
@@ -343,7 +369,7 @@ def flood(topo: Topology, seeds, proxies) -> np.ndarray:
     out = np.full(len(topo.face_areas), -1, dtype=np.int64)
     return _flood(np.asarray(seeds, dtype=np.int64), np.ascontiguousarray(proxies, dtype=np.float64),
                   np.ascontiguousarray(topo.face_normals), np.ascontiguousarray(topo.face_areas),
-                  np.ascontiguousarray(topo.face_neighbors), out)
+                  np.ascontiguousarray(topo.face_neighbors), out, quantum(topo)[0])
 
 
 @dataclass
@@ -393,7 +419,7 @@ def lloyd_step(topo: Topology, labels, proxies):
     labels : (m,) int64, proxies : (k, 3) refitted, energy : float
     """
     k = len(proxies)
-    seeds = _best_faces(labels, topo.face_normals, topo.face_areas, np.ascontiguousarray(proxies))
+    seeds = _best_faces(labels, topo.face_normals, topo.face_areas, np.ascontiguousarray(proxies), quantum(topo)[0])
     new = flood(topo, seeds, proxies)
     P = fit_proxies(topo, new, k)
     return new, P, float(face_errors(topo, new, P).sum())
@@ -417,13 +443,14 @@ def lloyd(topo: Topology, labels, proxies, max_iter=30, tol=1e-4):
     """
     e = float(face_errors(topo, labels, proxies).sum())
     history = [e]
+    qe = quantum(topo)[1]
     for _ in range(max_iter):
         new, P, e_new = lloyd_step(topo, labels, proxies)
-        if e_new > e:
+        if _q(e_new, qe) > _q(e, qe):  # a rise within noise is no rise: a tie, not a coin toss
             break
         labels, proxies = new, P
         history.append(e_new)
-        if e <= 0 or (e - e_new) <= tol * e:
+        if _q(e, qe) <= 0 or _q(e - e_new, qe) <= _q(tol * e, qe):
             break
         e = e_new
     return labels, proxies, history
@@ -464,14 +491,15 @@ def insert_proxies(topo: Topology, labels, proxies, n_new: int):
     while n_new > 0:
         k = len(proxies)
         P = np.ascontiguousarray(proxies)
-        seeds = _best_faces(labels, topo.face_normals, topo.face_areas, P)
-        E = region_energies(topo, labels, P)
+        qf, qe = quantum(topo)
+        seeds = _best_faces(labels, topo.face_normals, topo.face_areas, P, qf)
+        E = _q(region_energies(topo, labels, P), qe)
         # "worst" = farthest from the region's best face (its seed): the same face as CGAL's worst
         # against the proxy, except when the proxy sits between equally good clusters (e.g. two
         # cube sides), where all errors tie and the worst-against-proxy face could be the seed's
         # neighbour
         d = topo.face_normals - topo.face_normals[seeds][labels]
-        far = topo.face_areas * np.einsum("ij,ij->i", d, d)
+        far = _q(topo.face_areas * np.einsum("ij,ij->i", d, d), qf)
         far[seeds] = -1.0
         worst = _group_argmax(labels, far, k)
         eligible = np.flatnonzero(far[worst] >= 0)  # regions with a face besides their seed
@@ -538,7 +566,7 @@ def split_labels(topo: Topology, labels, r: int, max_iter: int = 10, scratch=Non
         return labels.copy()
     sub = restrict(topo, idx, scratch)  # flooding the region alone costs O(|region|), not O(m)
     zero = np.zeros(len(idx), dtype=np.int64)
-    err = face_errors(sub, zero, fit_proxies(sub, zero, 1))
+    err = _q(face_errors(sub, zero, fit_proxies(sub, zero, 1)), quantum(sub)[0])
     a, b = int(np.argmin(err)), int(np.argmax(err))
     if a == b:
         b = 1 - a
@@ -564,17 +592,19 @@ def teleport(topo: Topology, labels, proxies, max_iter=30, tol=1e-4):
     costs = merge_costs(topo, labels)
     if k < 2 or len(costs) == 0:
         return labels, proxies, False
-    E = region_energies(topo, labels, proxies)
+    qe = quantum(topo)[1]
+    costs[:, 2] = _q(costs[:, 2], qe)
+    E = _q(region_energies(topo, labels, proxies), qe)
     best = np.lexsort((costs[:, 1], costs[:, 0], costs[:, 2]))[0]
     a, b, c = int(costs[best, 0]), int(costs[best, 1]), costs[best, 2]
     # CGAL's test: worthwhile only if merging costs less than half the worst region's error
-    if c >= 0.5 * E.max():
+    if c >= _q(0.5 * E.max(), qe):
         return labels, proxies, False
     e0 = float(E.sum())
     lab, P = merge(topo, labels, a, b)
     lab, P = insert_proxies(topo, lab, P, 1)
     lab, P, hist = lloyd(topo, lab, P, max_iter=max_iter, tol=tol)
-    if hist[-1] < e0:
+    if _q(hist[-1], qe) < _q(e0, qe):
         lab, P = compact_with_proxies(lab, P)
         return lab, P, True
     return labels, proxies, False
@@ -643,7 +673,7 @@ def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=Non
             c = merge_costs(topo, labels)
             if len(c) == 0:
                 break
-            a, b = c[np.argmin(c[:, 2]), :2].astype(int)
+            a, b = c[np.argmin(_q(c[:, 2], quantum(topo)[1])), :2].astype(int)
             labels, P = merge(topo, labels, a, b)
         if len(P) < k:
             labels, P = insert_proxies(topo, labels, P, k - len(P))

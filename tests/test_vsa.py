@@ -267,3 +267,44 @@ def test_real_cad_part(hexme_dir):
     assert_valid(topo, final)
     assert patches.normal_variance(topo, final).max() <= 0.03
     assert_valid(topo, patches.smooth_boundaries(topo, final))
+
+
+# --------------------------------------------------------------------------------------------
+# ties: last-bit noise of the coordinates must not decide the partition (issue 11.5)
+
+
+def _boundary_edges(topo, labels):
+    ef = topo.edge_faces
+    inner = ef[:, 1] >= 0
+    return set(np.flatnonzero(inner & (labels[ef[:, 0]] != labels[np.maximum(ef[:, 1], 0)])).tolist())
+
+
+@pytest.mark.parametrize("name,tm", [
+    ("box", lambda: trimesh.creation.box().subdivide().subdivide().subdivide()),  # 6 sides of equal faces
+    ("gear_like", lambda: trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.3, sections=24)
+     .subdivide().subdivide()),  # 24-fold symmetric: equal region energies
+    ("cylinder", lambda: trimesh.creation.cylinder(radius=1.0, height=0.5, sections=96)),
+])
+@pytest.mark.parametrize("k", [12, 24])
+def test_partition_is_stable_under_last_bit_noise(name, tm, k):
+    # before the tie quanta (vsa.quantum) 1-ulp noise kept 59-97 % of these boundaries
+    from swfg.mesh import normalize, validate
+
+    m = tm()
+    V, F, _ = validate(np.asarray(m.vertices), np.asarray(m.faces), name)
+    V = normalize(V)[0]
+    t0 = Topology(V, F)
+    ref = _boundary_edges(t0, vsa.vsa(t0, k)[0])
+    for seed in range(3):
+        W = V * (1 + 2e-16 * np.random.default_rng(seed).standard_normal(V.shape))  # about 1 ulp
+        t1 = Topology(W, F)
+        got = _boundary_edges(t1, vsa.vsa(t1, k)[0])
+        assert len(ref & got) >= 0.99 * max(len(ref), len(got)), seed
+
+
+def test_quantum_scales_with_the_mesh():
+    t = box_topology(2)
+    qf, qe = vsa.quantum(t)
+    t2 = Topology(t.V * 1e3, t.F)
+    assert vsa.quantum(t2) == pytest.approx((qf * 1e6, qe * 1e6), rel=1e-12)
+    assert qf == pytest.approx(vsa.TIE_RESOLUTION * t.face_areas.mean())
