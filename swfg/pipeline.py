@@ -167,13 +167,14 @@ def search_patches(V, F, topo, p: SWFGParams, say=None):
     -------
     chosen : Candidate on the proxy mesh (its ``n`` is the chosen proxy count)
     curve : list of (n, objective) of every n tried
-    mesh : (Vs, Fs, topo_s) the proxy mesh the candidates and the objective were computed on
+    mesh : (Vs, Fs, topo_s, frame) the proxy mesh the candidates and the objective were computed
+        on, and its grid frame (:func:`swfg.search.proxy_mesh`)
     """
     from .mesh import Topology
 
     s = p.search
-    Vs, Fs, decimated = search_mod.proxy_mesh(V, F, s.proxy_faces)
-    ts = Topology(Vs, Fs) if decimated else topo
+    Vs, Fs, frame = search_mod.proxy_mesh(V, F, s.proxy_faces)
+    ts = Topology(Vs, Fs) if frame is not None else topo
     cs = curvature(ts)  # the features of every proxy candidate need it; computed once
     if s.objective == "hausdorff":
         objective = search_mod.hausdorff_objective(Vs, Fs, ts, ratio_threshold=p.ratio_threshold,
@@ -182,7 +183,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None):
         objective = search_mod.energy_objective(ts)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     chosen, curve, _ = search_mod.search(lambda n, warm: candidate(ts, cs, p, n, warm), objective, s, ns, say)
-    return chosen, curve, (Vs, Fs, ts)
+    return chosen, curve, (Vs, Fs, ts, frame)
 
 
 # --------------------------------------------------------------------------------------------
@@ -218,7 +219,7 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         best, curve = candidate(topo, curv, p, p.n_patches), None
         stages.update(best.stages)
     else:
-        chosen, curve, (_, _, proxy_topo) = search_patches(V, F, topo, p, say)
+        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say)
         # the chosen n (and larger ones while they improve) at full resolution, warm-started from
         # the proxy's partition
         s = p.search
@@ -226,7 +227,7 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
                                                     samples_per_face=s.samples_per_face, seed=p.seed)
                      if s.objective == "hausdorff" else search_mod.energy_objective(topo))
         ns = search_mod.grid(s, int(topo.face_components.max()) + 1, len(F))
-        warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo)
+        warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo, frame)
         best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
                                              chosen.n, ns, warm, say)
         # the chosen extraction's own stages; everything else (proxy search, the other

@@ -268,7 +268,7 @@ def test_search_curve_is_the_reconstruction_hausdorff_of_each_candidate(meshes):
     res = evaluate(V, F, wf, samples_per_face=p.search.samples_per_face, seed=p.seed)
     assert res["status"] == "ok" and confirmed[ext.n_proxies] == res["hausdorff"]
     # and the proxy curve is the same measure of the proxy candidate on the proxy mesh
-    chosen, pcurve, (Vs, Fs, _) = search_patches(V, F, Topology(V, F), p)
+    chosen, pcurve, (Vs, Fs, _, _) = search_patches(V, F, Topology(V, F), p)
     assert len(Fs) <= 2000 and [list(x) for x in pcurve] == curve
     res = evaluate(Vs, Fs, wfm.Wireframe(curves=chosen.curves), samples_per_face=p.search.samples_per_face,
                    seed=p.seed)
@@ -295,6 +295,16 @@ def test_search_is_invariant_under_similarity_transforms(meshes, scale, shift):
     a, b = _edge_set(ref), _edge_set(got)
     assert e1.n_proxies == e0.n_proxies
     assert len(a & b) >= 0.99 * max(len(a), len(b))
+
+
+def test_search_is_stable_under_last_bit_noise(meshes):
+    # the decimated proxy mesh must not follow last bits (its decimator sees grid coordinates)
+    V, F = meshes("l_block")
+    ref, _, e0 = extract_full(V, F)
+    W = V * (1 + 2e-16 * np.random.default_rng(0).standard_normal(V.shape))
+    got, _, e1 = extract_full(W, F)
+    a, b = _edge_set(ref), _edge_set(got)
+    assert e1.n_proxies == e0.n_proxies and len(a & b) >= 0.99 * max(len(a), len(b))
 
 
 def test_partition_at_fixed_n_is_invariant_under_similarity_transforms(meshes):

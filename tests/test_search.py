@@ -125,13 +125,18 @@ def test_proxy_mesh_is_a_valid_decimation_or_the_mesh_itself():
     tm = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
     V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
     V = normalize(V)[0]
-    Vs, Fs, dec = search.proxy_mesh(V, F, 2000)
-    assert dec and 1500 <= len(Fs) <= 2000
+    Vs, Fs, frame = search.proxy_mesh(V, F, 2000)
+    assert frame is not None and 1500 <= len(Fs) <= 2000
+    Vs = Vs + frame[0]  # back from the grid frame
     Topology(Vs, Fs)  # builds: manifold
     assert np.abs(np.linalg.norm(Vs - Vs.mean(0), axis=1) - np.linalg.norm(V - V.mean(0), axis=1).mean()).max() < 0.02
     same = search.proxy_mesh(V, F, 50_000)
-    assert same[0] is V and same[1] is F and not same[2]
-    assert search.proxy_mesh(V, F, None)[2] is False
+    assert same[0] is V and same[1] is F and same[2] is None
+    assert search.proxy_mesh(V, F, None)[2] is None
+    # last-bit noise of the input gives the same proxy (the decimator sees grid coordinates)
+    W = V * (1 + 2e-16 * np.random.default_rng(0).standard_normal(V.shape))
+    Ws, Gs, _ = search.proxy_mesh(W, F, 2000)
+    assert np.array_equal(Gs, Fs) and np.abs(Ws + frame[0] - Vs).max() < 1e-12
 
 
 def test_confirm_walks_up_while_full_resolution_improves():
@@ -161,9 +166,9 @@ def test_transfer_labels_follows_the_nearest_proxy_face():
     V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
     V = normalize(V)[0]
     topo = Topology(V, F)
-    Vs, Fs, _ = search.proxy_mesh(V, F, 600)
+    Vs, Fs, frame = search.proxy_mesh(V, F, 600)
     ts = Topology(Vs, Fs)
     octant = lambda c: (c[:, 0] > 0) + 2 * (c[:, 1] > 0) + 4 * (c[:, 2] > 0)  # noqa: E731
-    got = search.transfer_labels(ts, octant(ts.face_centroids), topo)
+    got = search.transfer_labels(ts, octant(ts.face_centroids + frame[0]), topo, frame)
     assert (got == octant(topo.face_centroids)).mean() > 0.9  # only faces along the cuts differ
     assert search.transfer_labels(topo, np.arange(len(F)), topo).tolist() == list(range(len(F)))
