@@ -62,6 +62,9 @@ class SearchParams:
         The proxy's reconstruction error floor is higher than the mesh's, so its curve flattens
         a few proxies early (gear stand-in: proxy n = 70, full-resolution H 0.0047 against
         0.0023 at n = 79)
+    confirm_max : at most this many full-resolution candidates (each costs an extraction and an
+        objective; on a smooth torus the objective improves by more than ``tol`` at every n, and
+        the walk went on to ``n_max``)
     """
 
     n0: int = 10
@@ -74,6 +77,7 @@ class SearchParams:
     samples_per_face: float = 4.0
     proxy_faces: int | None = 5000
     confirm: int = 1
+    confirm_max: int = 3
 
     def __post_init__(self):
         for name in ("n0", "step", "n_max", "patience", "coarse"):
@@ -83,6 +87,7 @@ class SearchParams:
         check(is_number(self.samples_per_face) and self.samples_per_face > 0, "search",
               "samples_per_face", self.samples_per_face, "a number > 0")
         check(self.confirm >= 0, "search", "confirm", self.confirm, ">= 0")
+        check(self.confirm_max >= 1, "search", "confirm_max", self.confirm_max, ">= 1")
         check(self.proxy_faces is None or self.proxy_faces >= 100, "search", "proxy_faces",
               self.proxy_faces, ">= 100 or null (no proxy mesh)")
 
@@ -197,7 +202,8 @@ def search(build, objective, params: SearchParams, ns, say=None):
 def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start=None, say=None):
     """Full-resolution confirmation of a proxy choice: score ``n_start`` and then every
     ``coarse``-th larger n of ``ns`` on the mesh itself, until ``params.confirm`` values in a row
-    leave the choice (:func:`choose`) unchanged or the grid ends.
+    leave the choice (:func:`choose`) unchanged, ``params.confirm_max`` candidates are scored or
+    the grid ends.
 
     Parameters
     ----------
@@ -213,7 +219,7 @@ def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start
     chosen : Candidate, curve : list of (n, value) of every n scored
     """
     ns = [n for n in ns if n > n_start][params.coarse - 1::params.coarse]
-    todo = [n_start] + (ns if params.confirm else [])
+    todo = ([n_start] + (ns if params.confirm else []))[:params.confirm_max]
     cands, values = [], []
     for n in todo:
         cands.append(build(n, cands[-1].raw if cands else warm_start))

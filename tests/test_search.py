@@ -107,7 +107,7 @@ def test_grid_clamps_to_components_and_faces():
 
 
 @pytest.mark.parametrize("bad", [{"n0": 0}, {"tol": -1.0}, {"objective": "rms"}, {"samples_per_face": 0},
-                                 {"coarse": 0}, {"proxy_faces": 10}])
+                                 {"coarse": 0}, {"proxy_faces": 10}, {"confirm_max": 0}])
 def test_bad_parameters(bad):
     with pytest.raises(ValueError):
         SearchParams(**bad)
@@ -153,6 +153,10 @@ def test_confirm_walks_up_while_full_resolution_improves():
     assert [n for n, _ in built] == [10, 19, 28, 37]  # 37 left the choice (28) unchanged: stop
     assert [w for _, w in built] == [-1, 10, 19, 28]  # the proxy's labels, then the chain
     assert chosen.n == 28 and curve == [(10, 3.0), (19, 2.0), (28, 1.0), (37, 0.995)]
+    built.clear()
+    capped = SearchParams(n0=10, step=3, n_max=46, coarse=3, confirm=1, confirm_max=2)
+    chosen, curve = search.confirm(build, lambda c: full[c.n], capped, 10, ns)
+    assert [n for n, _ in built] == [10, 19] and chosen.n == 19  # capped at 2 candidates
     chosen, curve = search.confirm(build, lambda c: full[c.n], SearchParams(confirm=0), 19, ns)
     assert chosen.n == 19 and curve == [(19, 2.0)]  # no confirmation: the proxy's choice
 
