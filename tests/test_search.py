@@ -147,7 +147,7 @@ def test_confirm_walks_up_while_full_resolution_improves():
         return Candidate(n=n, raw=np.array([n]), labels=np.zeros(1, int), curves=[], stats={})
 
     full = {10: 3.0, 19: 2.0, 28: 1.0, 37: 0.995, 46: 0.5}
-    p = SearchParams(n0=10, step=3, n_max=46, coarse=3, confirm=1)
+    p = SearchParams(n0=10, step=3, n_max=46, coarse=3, confirm=1, confirm_max=5)
     ns = search.grid(p, 1, 10_000)
     chosen, curve = search.confirm(build, lambda c: full[c.n], p, 10, ns, warm_start=np.array([-1]))
     assert [n for n, _ in built] == [10, 19, 28, 37]  # 37 left the choice (28) unchanged: stop
