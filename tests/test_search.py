@@ -176,3 +176,22 @@ def test_transfer_labels_follows_the_nearest_proxy_face():
     got = search.transfer_labels(ts, octant(ts.face_centroids + frame[0]), topo, frame)
     assert (got == octant(topo.face_centroids)).mean() > 0.9  # only faces along the cuts differ
     assert search.transfer_labels(topo, np.arange(len(F)), topo).tolist() == list(range(len(F)))
+
+
+@pytest.mark.parametrize("name", ["box", "gear_like"])
+def test_proxy_mesh_ignores_last_bit_noise_on_tied_shapes(name):
+    # flat sides and 24-fold symmetry tie the decimator's quadric costs exactly; without the
+    # grid the collapse order followed last bits (a different proxy at every noise seed)
+    import trimesh
+
+    from swfg.mesh import normalize, validate
+
+    tm = (trimesh.creation.box().subdivide().subdivide().subdivide().subdivide() if name == "box" else
+          trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.3, sections=24).subdivide().subdivide())
+    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), name)
+    V = normalize(V)[0]
+    Vs, Fs, _ = search.proxy_mesh(V, F, len(F) // 5)
+    for seed in range(3):
+        W = V * (1 + 2e-16 * np.random.default_rng(seed).standard_normal(V.shape))
+        Ws, Gs, _ = search.proxy_mesh(W, F, len(F) // 5)
+        assert np.array_equal(Gs, Fs) and np.array_equal(Ws, Vs)
