@@ -262,6 +262,15 @@ def _pr(pred: np.ndarray, gt: np.ndarray, taus) -> dict:
     return out
 
 
+def _chain_length(V, curves) -> float:
+    """Summed length of the vertex chains ``c["vertices"]`` of ``curves``."""
+    total = 0.0
+    for c in curves:
+        P = np.asarray(V)[np.asarray(c["vertices"], dtype=np.int64)]
+        total += float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()) if len(P) > 1 else 0.0
+    return total
+
+
 def curve_metrics(V, wf, gt: dict, spacing: float = 0.005, taus=(0.01, 0.02)) -> dict:
     """Precision, recall, F1 and Chamfer distance of a wireframe against ground-truth curves.
 
@@ -286,7 +295,8 @@ def curve_metrics(V, wf, gt: dict, spacing: float = 0.005, taus=(0.01, 0.02)) ->
     -------
     ``{"sharp": {...}, "all": {...}, "spacing": spacing, "taus": [...]}``, each subset with
     ``precision@τ``, ``recall@τ``, ``f1@τ``, ``chamfer``, ``n_pred_samples``, ``n_gt_samples``,
-    ``n_gt_curves``.
+    ``n_gt_curves`` and ``length`` (total length of that subset's curves along their mesh-edge
+    chains: the rate-distortion figures and the budget table compare wireframe lengths with it).
     """
     pred = sample_chains(V, [c.vertices for c in wf.curves], spacing)
     curves = gt.get("curves", [])
@@ -294,7 +304,7 @@ def curve_metrics(V, wf, gt: dict, spacing: float = 0.005, taus=(0.01, 0.02)) ->
     for name, sel in (("sharp", [c for c in curves if c.get("sharp")]),
                       ("all", [c for c in curves if not c.get("seam")])):
         g = sample_chains(V, [c["vertices"] for c in sel], spacing)
-        out[name] = _pr(pred, g, taus) | {"n_gt_curves": len(sel)}
+        out[name] = _pr(pred, g, taus) | {"n_gt_curves": len(sel), "length": _chain_length(V, sel)}
     return out
 
 

@@ -118,8 +118,10 @@ def classify_sharp(curves, topo, angle_deg: float = SHARP_ANGLE_DEG) -> list[Cur
 
 
 def compute_stats(wf: Wireframe, V) -> dict:
-    """Curve counts, sharp ratio, total length, junctions and open endpoints; merged into
-    ``wf.stats`` (method-specific entries already there are kept)."""
+    """Curve counts, sharp ratio, total length, junctions, open endpoints and the mesh vertices
+    the wireframe pins (``n_pinned``, ``pinned_fraction`` of all mesh vertices: the
+    reconstruction holds exactly these at their input positions); merged into ``wf.stats``
+    (method-specific entries already there are kept)."""
     V = np.asarray(V)
     E = wf.edges()
     deg = np.bincount(E.ravel(), minlength=len(V)) if len(E) else np.zeros(len(V), int)
@@ -128,6 +130,9 @@ def compute_stats(wf: Wireframe, V) -> dict:
     by_kind = {k: sum(c.kind == k for c in wf.curves) for k in KINDS}
     length = float(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1).sum()) if len(E) else 0.0
     open_ends = np.flatnonzero(deg == 1)
+    # every curve vertex is pinned, isolated single-vertex curves included
+    ids = [np.asarray(c.vertices, dtype=np.int64) for c in wf.curves]
+    n_pinned = int(len(np.unique(np.concatenate(ids)))) if ids else 0
     wf.stats.update({
         "n_curves": n,
         "n_sharp": int(n_sharp),
@@ -136,6 +141,8 @@ def compute_stats(wf: Wireframe, V) -> dict:
         "n_edges": int(len(E)),
         "n_junctions": int((deg >= 3).sum()),
         "n_open_endpoints": int(len(open_ends)),
+        "n_pinned": n_pinned,
+        "pinned_fraction": n_pinned / len(V) if len(V) else 0.0,
         "open_endpoints": open_ends.tolist(),
         "by_kind": by_kind,
     })
