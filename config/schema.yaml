@@ -48,6 +48,20 @@ properties:
           additionalProperties: {type: string}
           description: "params filled from other config keys, {param: dotted.config.key}"
         label: {type: string, description: "name shown in tables and figures"}
+        sweep:
+          type: object
+          description: >
+            the one parameter that trades wireframe size for fidelity and the values swept
+            (rate-distortion curves, table2_budget); each value is a variant run of the method
+          required: [param, values]
+          properties:
+            param: {type: string, description: "a parameter of the method (dotted keys allowed)"}
+            values:
+              type: array
+              minItems: 1
+              uniqueItems: true
+              items: {type: number}
+          additionalProperties: false
       additionalProperties: false
   fixed_patches:
     type: object
@@ -87,6 +101,18 @@ properties:
       extract: {type: number, exclusiveMinimum: 0, default: 900}
       evaluate: {type: number, exclusiveMinimum: 0, default: 300}
       figures: {type: number, exclusiveMinimum: 0, default: 300}
+    additionalProperties: false
+  sweeps:
+    type: object
+    default: {}
+    description: the rate-distortion sweeps declared by the methods' `sweep` entries
+    properties:
+      enabled: {type: boolean, default: true, description: "false: no sweep jobs, figures or table2_budget"}
+      models:
+        type: array
+        items: {type: string}
+        default: []
+        description: sweep only these models (empty = every model of the run)
     additionalProperties: false
   figures:
     type: object

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import inspect
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .. import methods, params
@@ -63,11 +64,13 @@ def _value(tree: dict, path: str):
     return value
 
 
-def method_params(config: dict, method: str, model: str | None = None) -> dict:
+def method_params(config: dict, method: str, model: str | None = None,
+                  overrides: dict | None = None) -> dict:
     """The full, checked parameters a method gets (for one model): the library defaults, the
-    config's ``params``, the values named by ``from_config`` and, for methods with patches, the
-    model's ``fixed_patches`` count. Every value is spelled out, so a change of a default reruns
-    the jobs it affects.
+    config's ``params``, the values named by ``from_config``, for methods with patches the
+    model's ``fixed_patches`` count and, last, ``overrides`` (nested or dotted keys: a
+    :class:`Variant`'s). Every value is spelled out, so a change of a default reruns the jobs it
+    affects.
 
     Raises
     ------
@@ -82,13 +85,119 @@ def method_params(config: dict, method: str, model: str | None = None) -> dict:
     n = (config.get("fixed_patches") or {}).get(model)
     if m.get("patches") and n:
         p[m.get("patch_count_param", "n_patches")] = int(n)
+    if overrides:
+        p = _merge(params.nest(p), params.nest(overrides))
     return params.to_dict(methods.parse(m["entry"], p, owner=f"method {method!r}"))
 
 
+def _merge(base: dict, extra: dict) -> dict:
+    """Nested dict ``base`` with ``extra``'s leaves written over it."""
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
 def check_methods(config: dict) -> None:
-    """Resolve every method's entry and parameters now (see :func:`method_params`)."""
+    """Resolve every method's entry and parameters now (see :func:`method_params`), and every
+    variant's (:func:`variants`), so a bad sweep value fails at parse time too."""
     for method in config["methods"]:
         method_params(config, method)
+    for study in variants(config, None).values():
+        for v in study.values():
+            method_params(config, v.method, None, v.overrides)
+
+
+# --------------------------------------------------------------------------------------------
+# variants: a method with overridden parameters, run and evaluated over some models, results
+# under their own folder results/{study}/{method}/{variant}/ (workflow/rules/variants.smk)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One method run with some parameters overridden, as a study of the workflow.
+
+    study : the results folder (``results/{study}/``) and the group collected into
+        ``results/{study}/summary.csv``
+    method : the method (a key of the config's ``methods``)
+    name : folder name of the variant, unique within (study, method); ``default`` is reserved
+        for the method's own Table 2 run
+    overrides : method parameters set over the resolved ones (:func:`method_params`)
+    models : the models it runs on (None: every model of the run)
+    keys : extra columns of its rows in the study's summary (e.g. the swept parameter, value)
+    """
+
+    study: str
+    method: str
+    name: str
+    overrides: dict = field(default_factory=dict, hash=False, compare=False)
+    models: tuple | None = None
+    keys: dict = field(default_factory=dict, hash=False, compare=False)
+
+
+def sweep_variants(config: dict) -> list[Variant]:
+    """The rate-distortion sweeps (issue #13): for every method with a ``sweep: {param,
+    values}`` entry, one variant per value, named ``{param}={value}``; none when
+    ``sweeps.enabled`` is false. ``sweeps.models`` restricts them to some models."""
+    sw = config.get("sweeps") or {}
+    if not sw.get("enabled", True):
+        return []
+    models = tuple(sw["models"]) if sw.get("models") else None
+    out = []
+    for method, m in config["methods"].items():
+        spec = m.get("sweep")
+        if not spec:
+            continue
+        for value in spec["values"]:
+            out.append(Variant("sweeps", method, f"{spec['param']}={value:g}",
+                               {spec["param"]: value}, models,
+                               {"param": spec["param"], "value": value}))
+    return out
+
+
+STUDIES = {"sweeps": sweep_variants}
+"""Study name → function ``config -> [Variant]``. A new study of method variants (e.g. an
+ablation of SWFG's steps) is one function here; its extraction, evaluation and summary rules
+come from workflow/rules/variants.smk."""
+
+
+def variants(config: dict, models=None) -> dict:
+    """``{study: {(method, name): Variant}}`` of every study with variants, each variant's
+    ``models`` resolved against ``models`` (the run's models; None keeps them as declared).
+
+    Raises
+    ------
+    ValueError
+        a variant of an unknown method, a duplicate or reserved name, or models outside the run.
+    """
+    out: dict = {}
+    for study, make in STUDIES.items():
+        found = {}
+        for v in make(config):
+            if v.method not in config["methods"]:
+                raise ValueError(f"{study}: variant {v.name!r} of unknown method {v.method!r}")
+            if v.name == DEFAULT or (v.method, v.name) in found:
+                raise ValueError(f"{study}: variant name {v.name!r} of {v.method!r} is "
+                                 f"{'reserved' if v.name == DEFAULT else 'used twice'}")
+            if models is not None:
+                unknown = sorted(set(v.models or ()) - set(models))
+                if unknown:
+                    raise ValueError(f"{study}: models {unknown} are not in this run")
+                v = replace(v, models=tuple(m for m in models if v.models is None or m in v.models))
+            found[(v.method, v.name)] = v
+        if found:
+            out[study] = found
+    return out
+
+
+DEFAULT = "default"
+"""The variant name of a method's own run (its Table 2 outputs), listed in every study."""
+
+
+def is_default(config: dict, v: Variant, model: str) -> bool:
+    """True when the variant's resolved parameters equal the method's own for ``model``: its
+    results are then the Table 2 job's, which is not run twice."""
+    return method_params(config, v.method, model, v.overrides) == method_params(config, v.method, model)
 
 
 def evaluate_params(config: dict) -> dict:
