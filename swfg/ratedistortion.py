@@ -1,0 +1,131 @@
+"""Rate-distortion of wireframes (DESIGN.md §7.1, issue #13): error against wireframe size along
+a method's sweep, and the error at a common length budget.
+
+Every wireframe vertex is pinned by the reconstruction, so a denser wireframe can only lower the
+Hausdorff distance; comparing methods at their default operating points rewards density. Each
+method is therefore swept along its one size/fidelity parameter, and its error is read off its
+own sweep at a length budget common to all methods:
+
+- :func:`lower_envelope`: the points no shorter point beats (running minimum of the error in
+  order of length), i.e. the best error the method reached with at most that much length;
+- :func:`at_budget`: the envelope at one length, linear in log-log between envelope points, flat
+  after the last one, ``None`` outside the swept lengths (no extrapolation);
+- :func:`target`, :func:`budget`: the per-model budget rule.
+"""
+from __future__ import annotations
+
+import math
+import statistics
+
+import numpy as np
+
+
+def _points(length, error):
+    """Finite positive (length, error) pairs sorted by length (then error)."""
+    L = np.asarray(length, dtype=float).ravel()
+    E = np.asarray(error, dtype=float).ravel()
+    ok = np.isfinite(L) & np.isfinite(E) & (L > 0) & (E > 0)
+    order = np.lexsort((E[ok], L[ok]))
+    return L[ok][order], E[ok][order]
+
+
+def lower_envelope(length, error):
+    """The monotone lower envelope of a sweep: the points whose error is below that of every
+    shorter point.
+
+    Parameters
+    ----------
+    length, error : sequences of the same size; pairs with a missing, non-finite or non-positive
+        value are ignored (a failed or N.A. point has none)
+
+    Returns
+    -------
+    (L, E) : float arrays, L strictly increasing and E strictly decreasing.
+    """
+    L, E = _points(length, error)
+    keep = []
+    best = math.inf
+    for i, e in enumerate(E):
+        if e < best and (not keep or L[i] > L[keep[-1]]):
+            keep.append(i)
+            best = e
+    return L[keep], E[keep]
+
+
+def at_budget(length, error, budget):
+    """The error of a sweep at wireframe length ``budget``, read off its :func:`lower_envelope`.
+
+    Between two envelope points the error is interpolated linearly in log(length)-log(error);
+    beyond the last envelope point (longer points exist but are no better) it stays at that
+    point's error; at or beyond the sweep's shortest and longest lengths it is the point itself,
+    and outside them ``None``: extrapolating a sweep is a guess, not a measurement.
+
+    Returns
+    -------
+    float or None
+    """
+    if budget is None or not np.isfinite(budget) or budget <= 0:
+        return None
+    L_all, _ = _points(length, error)
+    if not len(L_all) or budget < L_all[0] or budget > L_all[-1]:
+        return None
+    L, E = lower_envelope(length, error)
+    if budget >= L[-1]:
+        return float(E[-1])
+    return float(np.exp(np.interp(np.log(budget), np.log(L), np.log(E))))
+
+
+def target(gt_sharp_length, default_lengths):
+    """The length a model's budget aims at, and the rule that gave it: the total length of the
+    CAD model's sharp B-rep curves where ground truth has some (the wireframe a CAD designer
+    would draw first), else the median of the methods' default wireframe lengths.
+
+    Returns
+    -------
+    (length or None, rule) with rule ``"sharp B-rep length"``, ``"median default length"`` or
+    ``"none"``.
+    """
+    if gt_sharp_length is not None and np.isfinite(gt_sharp_length) and gt_sharp_length > 0:
+        return float(gt_sharp_length), "sharp B-rep length"
+    lengths = [float(x) for x in default_lengths
+               if x is not None and np.isfinite(x) and x > 0]
+    if lengths:
+        return float(statistics.median(lengths)), "median default length"
+    return None, "none"
+
+
+def budget(gt_sharp_length, default_lengths, ranges=()):
+    """The common wireframe-length budget of one model: the :func:`target`, moved to the nearest
+    end of the length range every method's sweep covers when it lies outside it (so that every
+    method is read off its own measurements rather than N.A.; no move when the sweeps share no
+    range).
+
+    Parameters
+    ----------
+    gt_sharp_length, default_lengths : see :func:`target`
+    ranges : (shortest, longest) swept length of each method with points
+
+    Returns
+    -------
+    (budget or None, target or None, rule): rule is :func:`target`'s, plus ``", moved into the
+    common swept range"`` when the budget is not the target.
+    """
+    goal, rule = target(gt_sharp_length, default_lengths)
+    ranges = [r for r in ranges if r is not None]
+    if goal is None or not ranges:
+        return goal, goal, rule
+    lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
+    b = goal if lo > hi else min(max(goal, lo), hi)
+    return b, goal, rule + (", moved into the common swept range" if b != goal else "")
+
+
+def swept_range(length, error):
+    """(shortest, longest) length of a sweep's usable points, None when it has none."""
+    L, _ = _points(length, error)
+    return (float(L[0]), float(L[-1])) if len(L) else None
+
+
+def geometric_mean(values):
+    """Geometric mean of positive values (None when there are none)."""
+    v = [float(x) for x in values if x is not None and np.isfinite(x) and x > 0]
+    return float(np.exp(np.mean(np.log(v)))) if v else None
