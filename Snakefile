@@ -29,6 +29,8 @@ include: "workflow/rules/metrics.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/view.smk"
+include: "workflow/rules/variants.smk"
+include: "workflow/rules/sweeps.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -37,4 +39,5 @@ rule all:
         TABLE_FILES,
         FIGURE_FILES,
         VIEW_FILES if config["figures"]["enabled"] else [],
+        SWEEP_FILES,
     default_target: True

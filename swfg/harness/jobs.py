@@ -110,11 +110,26 @@ def evaluate(job: dict) -> None:
         extraction=ext_rec.get("timing"), wireframe=ext_rec.get("stats"), **res))
 
 
+def extract_evaluate(job: dict) -> None:
+    """One point of a study (a method variant on one model): :func:`extract` then
+    :func:`evaluate` on its wireframe, in one process; outputs ``wire``, ``obj``, ``record``
+    (the extraction's) and ``metrics``, ``recon`` (the evaluation's)."""
+    out, p = job["output"], job["params"]
+    extract({**job, "output": {k: out[k] for k in ("wire", "obj", "record")},
+             "params": {"method": p["method"]}})
+    evaluate({**job, "input": {**job["input"], "wire": out["wire"], "obj": out["obj"],
+                               "record_extract": out["record"]},
+              "output": {k: out[k] for k in ("metrics", "recon")},
+              "params": {"evaluate": p["evaluate"]}})
+
+
 def collect(job: dict) -> None:
-    """All metrics records → one long table (``results/metrics/summary.csv``)."""
+    """All metrics records → one long table (``results/metrics/summary.csv``; a study's
+    ``results/{study}/summary.csv`` with its key columns from ``params.keys``)."""
     from ..tables import collect_metrics
 
-    df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"])
+    df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"],
+                         job["params"].get("point_keys"))
     atomic_write(job["output"]["summary"], df.to_csv(index=False))
 
 
@@ -156,6 +171,24 @@ def figure_bars(job: dict) -> None:
                   job["params"].get("labels"))
 
 
+def figure_ratedistortion(job: dict) -> None:
+    """One model's rate-distortion figure from its sweep points' records (the same collection
+    as a study's summary, restricted to the model)."""
+    from ..figures import ratedistortion_figure
+    from ..tables import collect_metrics
+
+    i, p = job["input"], job["params"]
+    df = collect_metrics(i["metrics"], i["extract_records"], p["point_keys"])
+    ratedistortion_figure(df, job["output"]["png"], job["wildcards"]["model"], p["methods"],
+                          p.get("labels"), max(p.get("taus") or [0.02]))
+
+
+def table_budget(job: dict) -> None:
+    from ..tables import write_budget
+
+    write_budget(job["input"]["summary"], job["output"], job["params"])
+
+
 def view(job: dict) -> None:
     """The interactive 3D page of one wireframe (:func:`swfg.view.stage`)."""
     from ..view import stage
@@ -178,6 +211,8 @@ JOBS = {
     "mesh": Job(mesh, timeout="mesh"),
     "extract": Job(extract, timeout="extract", upstream=("record_mesh",)),
     "evaluate": Job(evaluate, timeout="evaluate", upstream=("record_mesh", "record_extract")),
+    # timeout: the extraction's, the longer of the two limits
+    "extract_evaluate": Job(extract_evaluate, timeout="extract", upstream=("record_mesh",)),
     "collect": Job(collect, isolated=False),
     "tables": Job(tables, isolated=False),
     "figure_search": Job(figure_search, timeout="figures", upstream=("record_extract",)),
@@ -185,4 +220,6 @@ JOBS = {
     "figure_methods": Job(figure_methods, timeout="figures", upstream=("record_mesh",)),
     "figure_bars": Job(figure_bars, isolated=False),
     "view": Job(view, timeout="figures", upstream=("record_mesh", "record_extract")),
+    "figure_ratedistortion": Job(figure_ratedistortion, timeout="figures", upstream=("record_mesh",)),
+    "table_budget": Job(table_budget, isolated=False),
 }

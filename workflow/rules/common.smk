@@ -14,6 +14,9 @@ PATCH_METHODS = [m for m in METHODS if config["methods"][m]["patches"]]
 LABELS = {m: config["methods"][m].get("label", m) for m in METHODS}
 SETTINGS = cfg.settings(config)
 JOB_SCRIPT = "../scripts/job.py"
+# {study: {(method, name): Variant}}: methods run with overridden parameters (variants.smk)
+VARIANTS = cfg.variants(config, list(MODELS))
+STUDIES = list(VARIANTS)
 
 
 def alternation(names):
@@ -21,11 +24,26 @@ def alternation(names):
     return "|".join(re.escape(n) for n in names) or "(?!)"
 
 
+def variant(w):
+    """The :class:`swfg.harness.config.Variant` of a job's ``study``/``variant`` wildcards
+    (None for the methods' own runs)."""
+    wc = dict(w.items())
+    if "variant" not in wc:
+        return None
+    v = VARIANTS[wc["study"]].get((wc["method"], wc["variant"]))
+    if v is None or wc["model"] not in v.models:
+        raise ValueError(f"no variant {wc['variant']!r} of {wc['method']!r} for model "
+                         f"{wc['model']!r} in study {wc['study']!r}")
+    return v
+
+
 def extract_params(w):
-    """A job's method: its entry, its full resolved parameters, the evaluation's sharp rule."""
+    """A job's method: its entry, its full resolved parameters (a variant's overrides applied),
+    the evaluation's sharp rule."""
+    v = variant(w)
     return {
         "entry": config["methods"][w.method]["entry"],
-        "params": cfg.method_params(config, w.method, w.model),
+        "params": cfg.method_params(config, w.method, w.model, v.overrides if v else None),
         "sharp_angle_deg": SETTINGS["reconstruction"]["sharp_angle_deg"],
     }
 
