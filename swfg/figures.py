@@ -4,6 +4,8 @@
 - :func:`panel_figure` — Fig. 14: original mesh, VSA patches, wireframe, reconstruction;
 - :func:`methods_figure` — every method's wireframe on one model, side by side;
 - :func:`distance_bars` — Table 2 as grouped bars;
+- :func:`ratedistortion_figure` — Hausdorff / RMS / sharp F1 against wireframe length along
+  each method's sweep;
 - :func:`na_figure` — the placeholder for a figure whose inputs failed.
 """
 from __future__ import annotations
@@ -109,8 +111,19 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     return save_figure(fig, out)
 
 
+def complexity_line(stats: dict) -> str:
+    """A wireframe's size in one line: curves, total length, pinned vertices, junctions."""
+    if not stats or stats.get("n_curves") is None:
+        return ""
+    pinned = stats.get("pinned_fraction")
+    pinned = "" if pinned is None else f", {100 * pinned:.1f} % pinned"
+    return (f"{stats['n_curves']} curves, L = {stats.get('total_length', float('nan')):.2f}"
+            f"{pinned}, {stats.get('n_junctions', 0)} junctions")
+
+
 def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=None):
-    """One panel per method: its wireframe on the mesh, with its reconstruction distances."""
+    """One panel per method: its wireframe on the mesh, with its size (curves, length, pinned
+    vertices, junctions) and its reconstruction distances."""
     from . import wireframe as wfm
 
     labels = labels or {}
@@ -125,7 +138,7 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
             continue
         wf = wfm.read(path)
         render_mesh(ax, V, F, curves=wireframe_curves(wf, V),
-                    title=f"{lab}: {len(wf.curves)} curves\n{_metrics_line(rec)}")
+                    title=f"{lab}: {complexity_line(wf.stats)}\n{_metrics_line(rec)}")
     fig.suptitle(model, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.93))  # leave room for the suptitle above the titles
     return save_figure(fig, out)
@@ -160,5 +173,80 @@ def distance_bars(summary_csv, out, methods, labels=None):
     axes[0].legend(fontsize=8, ncol=len(methods))
     axes[1].set_xticks(x, models, rotation=45, ha="right")
     axes[0].set_title("Reconstruction error per model and method (Table 2)", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def _truthy(v) -> bool:
+    return str(v).lower() in ("true", "1")
+
+
+def ratedistortion_figure(df, out, model, methods, labels=None, tau: float = 0.02):
+    """Rate-distortion of one model: Hausdorff, RMS (log-log) and, where the mesh has sharp
+    ground-truth curves, sharp-curve F1 at ``tau`` against total wireframe length, one line per
+    method through its sweep points (sorted by length; the swept value beside each), its
+    default run marked with a star, and the sharp B-rep curves' total length as a vertical line.
+
+    Parameters
+    ----------
+    df : a study summary (:func:`swfg.tables.collect_metrics` with the key columns ``method``,
+        ``variant``, ``default``, ``param``, ``value``) restricted to ``model``
+    """
+    import matplotlib.ticker as mticker
+    import pandas as pd
+
+    labels = labels or {}
+    num = lambda c: pd.to_numeric(df[c], errors="coerce") if c in df else pd.Series(np.nan, index=df.index)  # noqa: E731
+    L, H, R = num("wireframe.total_length"), num("hausdorff"), num("rms")
+    F1 = num(f"groundtruth.sharp.f1@{tau:g}")
+    gt_len = num("groundtruth.sharp.length").dropna()
+    gt_len = float(gt_len.iloc[0]) if len(gt_len) and gt_len.iloc[0] > 0 else None
+    ok = (df["status"] == "ok") if "status" in df else pd.Series(False, index=df.index)
+    panels = [("Hausdorff", H, True), ("RMS", R, True)]
+    if gt_len is not None:
+        panels.append((f"sharp-curve F1 @ τ={tau:g}", F1, False))
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.6 * len(panels), 3.9), squeeze=False)
+    missing = []
+    for ax, (name, y, log_y) in zip(axes[0], panels):
+        for i, m in enumerate(methods):
+            sel = (df["method"] == m) & ok & (L > 0) & y.notna() & ((y > 0) | (not log_y))
+            lab = labels.get(m, m)
+            if name == "Hausdorff":
+                n_all = int((df["method"] == m).sum())
+                if int(sel.sum()) < n_all:
+                    missing.append(f"{lab}: {n_all - int(sel.sum())} of {n_all} points N.A.")
+            if not sel.any():
+                continue
+            order = L[sel].sort_values().index
+            ax.plot(L[order], y[order], "o-", color=f"C{i}", ms=3.5, lw=1.2, label=lab)
+            for j in order:
+                v = df.at[j, "value"] if "value" in df else None
+                if v is not None and not (isinstance(v, float) and math.isnan(v)):
+                    ax.annotate(f"{v:g}" if isinstance(v, (int, float)) else str(v), (L[j], y[j]),
+                                textcoords="offset points", xytext=(3, 3), fontsize=5.5,
+                                color=f"C{i}")
+            d = [j for j in order if _truthy(df.at[j, "default"])] if "default" in df else []
+            if d:
+                ax.plot(L[d], y[d], "*", color=f"C{i}", ms=12, mec="k", mew=0.6,
+                        label=f"{lab} default")
+        if gt_len is not None:
+            ax.axvline(gt_len, color="0.4", ls="--", lw=1, label="sharp B-rep length")
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(mticker.FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_formatter(mticker.FormatStrFormatter("%g"))
+        ax.tick_params(axis="x", which="minor", labelsize=6.5)
+        if log_y:
+            ax.set_yscale("log")
+        else:
+            lo = np.nanmin(y[ok].to_numpy(dtype=float)) if ok.any() and y[ok].notna().any() else 0.0
+            ax.set_ylim(max(-0.02, min(0.8, lo) - 0.05), 1.02)
+        ax.set_xlabel("total wireframe length (diagonal = 1)")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3, which="both")
+    axes[0][0].legend(fontsize=6.5)
+    title = f"{model}: error vs wireframe length along each method's sweep"
+    if missing:
+        title += "\n(" + "; ".join(missing) + ")"
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, out)

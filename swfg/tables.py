@@ -41,16 +41,17 @@ NA_NOTE = ("N.A.: no number — the job failed (reason in the status table) or, 
 # collection
 
 
-def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
+def collect_metrics(paths, extract_paths=None, keys=None) -> pd.DataFrame:
     """One row per metrics record, nested dicts flattened to ``a.b`` columns (lists dropped).
 
     ``extract_paths`` (same order as ``paths``): the extraction records, whose status, timing
     and patch counts are added as ``extract.*`` columns — Table 3 is about the extraction and
-    holds its numbers even when the evaluation of that wireframe failed.
+    holds its numbers even when the evaluation of that wireframe failed. ``keys`` (same order):
+    columns set on each row over the record's own (a study's method, variant, model, swept value).
     """
     rows = []
     for i, p in enumerate(paths):
-        method, model = Path(p).parent.name, Path(p).stem
+        method, model = Path(p).parent.name, Path(p).name.partition(".")[0]
         row = _flatten(records.read(p))
         row.setdefault("method", method)
         row.setdefault("model", model)
@@ -58,6 +59,8 @@ def collect_metrics(paths, extract_paths=None) -> pd.DataFrame:
             ext = records.read(extract_paths[i])
             row.update(_flatten({k: ext.get(k) for k in ("status", "timing", "stages", "n_patches",
                                                          "n_proxies", "n_faces")}, "extract."))
+        if keys is not None:
+            row.update(keys[i])
         rows.append(row)
     df = pd.DataFrame(rows)
     for col in ("model", "method", "status", "stage", "reason"):
@@ -176,6 +179,17 @@ def _first(df, model, *cols):
     return None
 
 
+COMPLEXITY = (("curves", "wireframe.n_curves", "{:d}"), ("length", "wireframe.total_length", "{:.2f}"),
+              ("pinned", "wireframe.pinned_fraction", "{:.3f}"),
+              ("junctions", "wireframe.n_junctions", "{:d}"))
+"""The size of a wireframe beside its distances (summary column, format): number of curves,
+total length (diagonal = 1), fraction of the mesh's vertices it pins, junctions (degree ≥ 3)."""
+
+RECON_NOTE = ("The reconstruction pins every wireframe vertex at its position on the input mesh and "
+              "fairs the rest of the input mesh's own connectivity (not the wireframe alone), so a "
+              "denser wireframe can only lower the Hausdorff distance.")
+
+
 def table2(df, p):
     rows = []
     fmt = {}
@@ -185,14 +199,21 @@ def table2(df, p):
             lab = p["labels"][m]
             r[f"{lab} Hausdorff"] = _value(df, model, m, "hausdorff")
             r[f"{lab} RMS"] = _value(df, model, m, "rms")
+            for name, col, f in COMPLEXITY:  # the wireframe exists for N.A. reconstructions too
+                r[f"{lab} {name}"] = _value_any(df, model, m, col)
+                fmt[f"{lab} {name}"] = f
         h, rms = _paper(paper.TABLE2, model, p, "SWFG") or (None, None)
         r["SWFG Hausdorff (paper)"], r["SWFG RMS (paper)"] = h, rms
         rows.append(r)
     out = pd.DataFrame(rows)
-    fmt = {c: "{:.4f}" for c in out.columns if c != "Model"}
+    fmt = {c: fmt.get(c, "{:.4f}") for c in out.columns if c != "Model"}
+    fmt = {c: f for c, f in fmt.items() if f != "{:d}"}  # counts are shown as integers anyway
     return (out, fmt, "Table 2: Hausdorff and RMS distance between the surface reconstructed from "
-            "each method's wireframe and the original mesh, beside the paper's SWFG column "
-            "(its DFN/FASCC/FCNE columns: paper_table2). Our RMS pools both directions' squared "
+            "each method's wireframe and the original mesh, with the wireframe's size: number of "
+            "curves, total length (diagonal = 1), fraction of the mesh vertices it pins, "
+            "junctions; beside the paper's SWFG column (its DFN/FASCC/FCNE columns: "
+            "paper_table2). " + RECON_NOTE + " So read H with the wireframe's size, and compare "
+            "methods at one size in table2_budget. Our RMS pools both directions' squared "
             "distances; the paper's RMS exceeds its Hausdorff in some cells, so it is not the "
             "RMS of the same distances.")
 
@@ -362,7 +383,8 @@ def _integer_columns(df: pd.DataFrame) -> pd.DataFrame:
 def fmt_is_float(column: str) -> bool:
     """Columns that hold measurements (never shown as integers even when whole)."""
     return any(k in column for k in ("Hausdorff", "RMS", "time", "CPU", "memory", "ratio",
-                                     "P@", "R@", "F1@", "Chamfer"))
+                                     "P@", "R@", "F1@", "Chamfer", "length", "pinned", " H",
+                                     "Budget"))
 
 
 def write_table(df: pd.DataFrame, fmt: dict, caption: str, note: str, paths: dict) -> None:
@@ -396,6 +418,83 @@ table.swfg-table tr:nth-child(even) {{ background: #f3f3f3; }}
 <p><i>{note}</i></p>
 </body></html>
 """
+
+
+# --------------------------------------------------------------------------------------------
+# the budget-matched Table 2 (from a sweep study's summary: results/sweeps/summary.csv)
+
+
+def table2_budget(df, p):
+    """Every method's Hausdorff and RMS at one wireframe-length budget per model, read off its
+    own sweep (:mod:`swfg.ratedistortion`), the best method per model, and a summary row."""
+    from . import ratedistortion as rd
+
+    ok = df[df["status"] == records.OK] if len(df) else df
+    have = df[df["status"].isin((records.OK, records.NA))] if len(df) else df
+    rows, best_count, matched = [], {m: 0 for m in p["methods"]}, []
+    for model in p["models"]:
+        mine = have[have["model"] == model]
+        gt = pd.to_numeric(_col(mine, "groundtruth.sharp.length"), errors="coerce").dropna()
+        dflt = mine[_col(mine, "default").astype(str).isin(("True", "true", "1"))]
+        sweeps = {}
+        for m in p["methods"]:
+            pts = ok[(ok["model"] == model) & (ok["method"] == m)]
+            sweeps[m] = (pd.to_numeric(_col(pts, "wireframe.total_length"), errors="coerce"),
+                         pd.to_numeric(_col(pts, "hausdorff"), errors="coerce"),
+                         pd.to_numeric(_col(pts, "rms"), errors="coerce"))
+        B, goal, rule = rd.budget(gt.iloc[0] if len(gt) else None,
+                                  pd.to_numeric(_col(dflt, "wireframe.total_length"), errors="coerce"),
+                                  [rd.swept_range(L, H) for L, H, _ in sweeps.values()])
+        r = {"Model": model, "Target": goal, "Budget": B, "Budget rule": rule}
+        hs = {}
+        for m in p["methods"]:
+            L, H, R = sweeps[m]
+            lab = p["labels"][m]
+            hs[m] = rd.at_budget(L, H, B)
+            r[f"{lab} H"] = hs[m]
+            r[f"{lab} RMS"] = rd.at_budget(L, R, B)
+            r[f"{lab} points"] = int(((L > 0) & (H > 0)).sum())  # NaN compares False
+        numbers = {m: h for m, h in hs.items() if h is not None}
+        for m in p["methods"]:
+            # "best" needs a rival: with fewer than two numbers the cell is N.A.
+            r[f"{p['labels'][m]} best"] = (int(m == min(numbers, key=numbers.get))
+                                           if len(numbers) >= 2 else None)
+            best_count[m] += r[f"{p['labels'][m]} best"] or 0
+        if len(numbers) == len(p["methods"]):
+            matched.append(r)
+        rows.append(r)
+    summ = {"Model": f"summary ({len(matched)} models with every H)", "Target": None, "Budget": None,
+            "Budget rule": "best: count; H, RMS: geometric mean"}
+    for m in p["methods"]:
+        lab = p["labels"][m]
+        summ[f"{lab} H"] = rd.geometric_mean([r[f"{lab} H"] for r in matched])
+        summ[f"{lab} RMS"] = rd.geometric_mean([r[f"{lab} RMS"] for r in matched])
+        summ[f"{lab} points"] = None
+        summ[f"{lab} best"] = best_count[m]
+    out = pd.DataFrame(rows + [summ])
+    fmt = {c: "{:.4f}" for c in out.columns if c.endswith((" H", " RMS"))}
+    fmt["Budget"] = fmt["Target"] = "{:.3f}"
+    return (out, fmt, "Table 2 at a matched wireframe budget: for each model one common total "
+            "wireframe length (Budget, diagonal = 1). Its Target is the total length of the CAD "
+            "model's sharp B-rep curves where ground truth has some, else the median of the "
+            "methods' default wireframe lengths; when the Target lies outside the length range "
+            "that every method's sweep covers, the Budget is the nearest end of that range (rule "
+            "'moved into the common swept range'), so that each method is read off its own "
+            "measurements. Each method's Hausdorff (H) and RMS at that length are read off its "
+            "own rate-distortion sweep (its default run included; 'points': how many of them "
+            "reconstructed): on the sweep's monotone lower envelope (the points no shorter point "
+            "beats), linear in log(length)-log(error) between envelope points. A budget outside a "
+            "method's swept lengths is N.A. (no extrapolation). 'best' is 1 for the lowest H of a "
+            "model (N.A. with fewer than two numbers); the summary row counts them and gives the "
+            "geometric mean of H and RMS over the models where every method has a number. "
+            + RECON_NOTE)
+
+
+def write_budget(summary_csv, outputs: dict, params: dict) -> None:
+    """Write ``table2_budget`` in every format named in ``outputs`` (keys ``table2_budget_{fmt}``)."""
+    table, fmt, caption = table2_budget(read_summary(summary_csv), params)
+    paths = {f: outputs[f"table2_budget_{f}"] for f in TABLE_FORMATS if f"table2_budget_{f}" in outputs}
+    write_table(table, fmt, caption, data_note(params["meshsets"]), paths)
 
 
 def build_all(df: pd.DataFrame, params: dict) -> dict:
