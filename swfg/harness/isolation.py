@@ -216,7 +216,8 @@ def failed_outputs(results="results") -> list[str]:
     fix: ``snakemake --cores 2 --forcerun $(python -m swfg.harness failed)``."""
     out = []
     for p in sorted(Path(results).glob("**/*.json")):
-        if p.name.endswith(".record.json") or p.parent.parent.name == "metrics":
+        # extraction records, metrics records, and a study's points' metrics
+        if p.name.endswith((".record.json", ".metrics.json")) or p.parent.parent.name == "metrics":
             rec = records.read(p)
             if rec["status"] == records.FAILED and rec.get("stage") != records.UPSTREAM:
                 out.append(str(p))
