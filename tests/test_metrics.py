@@ -109,6 +109,8 @@ def test_wireframe_equal_to_ground_truth_is_perfect():
             for k in ("precision", "recall", "f1"):
                 assert m[sub][f"{k}@{tau:g}"] == 1.0
         assert m[sub]["chamfer"] == pytest.approx(0.0, abs=1e-12)
+    # rows are 200 steps of 0.005, the column 10 steps: 1 + 0.495 + 0.05
+    assert m["sharp"]["length"] == pytest.approx(1.0 + 0.495 + 0.05)
 
 
 def test_offset_curve_scores_by_threshold():
@@ -132,6 +134,7 @@ def test_empty_wireframe_and_empty_subsets():
     # gt with no sharp curve: the sharp subset is undefined, the all subset is not
     m = curve_metrics(V, Wireframe([Curve(idx[0])]), gt_of([idx[0]], sharp=False))
     assert m["sharp"]["recall@0.01"] is None and m["sharp"]["n_gt_curves"] == 0
+    assert m["sharp"]["length"] == 0.0 and m["all"]["length"] == pytest.approx(1.0)
     assert m["all"]["recall@0.01"] == 1
     # seams are excluded from "all"
     m = curve_metrics(V, Wireframe([Curve(idx[0])]), gt_of([idx[5]], sharp=False, seam=True))

@@ -40,6 +40,8 @@ def test_cube_curves_and_stats(box):
     assert wf.stats["n_junctions"] == 8 and wf.stats["by_kind"]["extension"] == 1
     assert wf.stats["total_length"] == pytest.approx(12.0)  # unique edges: the loop reuses cube edges
     assert wf.edges().shape[1] == 2 and len(wf.vertex_ids()) == 8
+    # the 12 edges pin the cube's 8 corners (the loop adds none): what the reconstruction holds
+    assert wf.stats["n_pinned"] == 8 and wf.stats["pinned_fraction"] == pytest.approx(8 / len(V))
 
 
 def test_json_round_trip(tmp_path, box):
