@@ -20,11 +20,18 @@ import statistics
 import numpy as np
 
 
+FLOOR = 1e-12
+"""Errors below this (an exact reconstruction, e.g. a box from its 12 edges) count as this on
+the log scale, so that the best possible point is not dropped."""
+
+
 def _points(length, error):
-    """Finite positive (length, error) pairs sorted by length (then error)."""
+    """Finite (length > 0, error >= 0) pairs sorted by length (then error), errors floored at
+    :data:`FLOOR`."""
     L = np.asarray(length, dtype=float).ravel()
     E = np.asarray(error, dtype=float).ravel()
-    ok = np.isfinite(L) & np.isfinite(E) & (L > 0) & (E > 0)
+    ok = np.isfinite(L) & np.isfinite(E) & (L > 0) & (E >= 0)
+    E = np.maximum(E, FLOOR)
     order = np.lexsort((E[ok], L[ok]))
     return L[ok][order], E[ok][order]
 
@@ -35,8 +42,8 @@ def lower_envelope(length, error):
 
     Parameters
     ----------
-    length, error : sequences of the same size; pairs with a missing, non-finite or non-positive
-        value are ignored (a failed or N.A. point has none)
+    length, error : sequences of the same size; pairs with a missing or non-finite value, a
+        length <= 0 or a negative error are ignored (a failed or N.A. point has none)
 
     Returns
     -------

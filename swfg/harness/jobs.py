@@ -125,11 +125,11 @@ def extract_evaluate(job: dict) -> None:
 
 def collect(job: dict) -> None:
     """All metrics records → one long table (``results/metrics/summary.csv``; a study's
-    ``results/{study}/summary.csv`` with its key columns from ``params.keys``)."""
+    ``results/{study}/summary.csv`` with its key columns from ``params.point_keys``)."""
     from ..tables import collect_metrics
 
     df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"],
-                         job["params"].get("point_keys"))
+                         (job.get("params") or {}).get("point_keys"))
     atomic_write(job["output"]["summary"], df.to_csv(index=False))
 
 

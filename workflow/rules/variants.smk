@@ -6,11 +6,19 @@
 # again: its rows are the Table 2 job's).
 
 
+import functools
+
+
 def study_points(study, models=None):
     """Every (method, variant, model) point of a study, the methods' own runs included: dicts of
     the summary's key columns plus the ``metrics`` and ``record`` paths holding its results."""
+    return _study_points(study, tuple(models or MODELS))
+
+
+@functools.lru_cache(maxsize=None)  # input functions ask once per job; parameters resolve once
+def _study_points(study, models):
     pts = []
-    for model in models or MODELS:
+    for model in models:
         for method in METHODS:
             own = {"metrics": expand(rules.evaluate.output.metrics, method=method, model=model)[0],
                    "record": expand(rules.extract.output.record, method=method, model=model)[0]}
