@@ -107,7 +107,12 @@ properties:
     default: {}
     description: the rate-distortion sweeps declared by the methods' `sweep` entries
     properties:
-      enabled: {type: boolean, default: true, description: "false: no sweep jobs, figures or table2_budget"}
+      enabled:
+        description: "false: no sweep jobs, figures or table2_budget (--config gives strings: 'false' accepted)"
+        default: true
+        oneOf:
+          - {type: boolean}
+          - {type: string, enum: ["true", "false", "True", "False"]}
       models:
         type: array
         items: {type: string}

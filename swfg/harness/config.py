@@ -140,7 +140,7 @@ def sweep_variants(config: dict) -> list[Variant]:
     values}`` entry, one variant per value, named ``{param}={value}``; none when
     ``sweeps.enabled`` is false. ``sweeps.models`` restricts them to some models."""
     sw = config.get("sweeps") or {}
-    if not sw.get("enabled", True):
+    if str(sw.get("enabled", True)).lower() == "false":  # --config passes nested values as strings
         return []
     models = tuple(sw["models"]) if sw.get("models") else None
     out = []
