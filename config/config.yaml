@@ -28,15 +28,15 @@ methods:
       seed: seed
       ratio_threshold: reconstruction.sharp_ratio_threshold
       sharp_angle_deg: reconstruction.sharp_angle_deg
-    sweep: {param: n_patches, values: [8, 16, 32, 64, 128]}     # fixed VSA proxy counts, log-spaced
+    sweep: {param: n_patches, values: [8, 16, 32, 64]}      # fixed VSA proxy counts, log-spaced
   dihedral:
     entry: "baselines.dihedral:extract"
     label: Dihedral
-    sweep: {param: angle_deg, values: [10, 15, 20, 30, 45, 60]}  # 30 = the default: not run twice
+    sweep: {param: angle_deg, values: [5, 10, 15, 30, 45]}  # 30 = the default: not run twice
   crest:
     entry: "baselines.crest:extract"
     label: Crest lines
-    sweep: {param: T, values: [0.1, 0.3, 1, 3, 10]}            # Ohtake strength; 1 = the default
+    sweep: {param: T, values: [0.03, 0.1, 0.3, 1, 3]}       # Ohtake strength; 1 = the default
 
 # Per-model fixed SWFG patch count (bypasses the patch-count search), e.g. the paper's Table 1:
 #   fixed_patches: {buckle: 20, fighter: 29, gear: 43, holder: 20, latch: 86, mixer: 34,

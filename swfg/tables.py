@@ -456,13 +456,16 @@ def table2_budget(df, p):
             r[f"{lab} points"] = int(((L > 0) & (H > 0)).sum())  # NaN compares False
         numbers = {m: h for m, h in hs.items() if h is not None}
         for m in p["methods"]:
-            # "best" needs a rival: with fewer than two numbers the cell is N.A.
-            r[f"{p['labels'][m]} best"] = (int(m == min(numbers, key=numbers.get))
+            # "best" needs a rival: with fewer than two numbers the cell is N.A.; ties all count
+            r[f"{p['labels'][m]} best"] = (int(numbers.get(m) == min(numbers.values()))
                                            if len(numbers) >= 2 else None)
             best_count[m] += r[f"{p['labels'][m]} best"] or 0
-        if len(numbers) == len(p["methods"]):
-            matched.append(r)
-        rows.append(r)
+        rows.append((r, numbers))
+    # the geometric means are over one common set of models: those where every method with a
+    # number anywhere has one (a method N.A. on every model would otherwise leave no model)
+    scored = {m for _, numbers in rows for m in numbers}
+    matched = [r for r, numbers in rows if scored and scored <= set(numbers)]
+    rows = [r for r, _ in rows]
     summ = {"Model": f"summary ({len(matched)} models with every H)", "Target": None, "Budget": None,
             "Budget rule": "best: count; H, RMS: geometric mean"}
     for m in p["methods"]:
@@ -485,8 +488,9 @@ def table2_budget(df, p):
             "reconstructed): on the sweep's monotone lower envelope (the points no shorter point "
             "beats), linear in log(length)-log(error) between envelope points. A budget outside a "
             "method's swept lengths is N.A. (no extrapolation). 'best' is 1 for the lowest H of a "
-            "model (N.A. with fewer than two numbers); the summary row counts them and gives the "
-            "geometric mean of H and RMS over the models where every method has a number. "
+            "model (ties all count; N.A. with fewer than two numbers); the summary row counts them "
+            "and gives the geometric mean of H and RMS over the models where every method has a "
+            "number (methods without any number left out of that rule). "
             + RECON_NOTE)
 
 

@@ -255,3 +255,115 @@ def test_real_cad_folder_where_every_cell_succeeds(tmp_path, hexme_dir):
     snakemake(tmp_path, "--cores", "1", "--report", "results/report.html")
     html = (tmp_path / "results" / "report.html").read_text(errors="replace")
     assert "table2_distance" in html and "i01o_m1" in html
+
+
+# --------------------------------------------------------------------------------------------
+# rate-distortion sweeps (issue #13)
+
+TOY_SWEEP = TOY + """
+
+def extract_or_fail(V, F, params: ToyParams, topo) -> Wireframe:
+    if params.angle_deg == 13:
+        raise ValueError("toy refuses 13 degrees")
+    return extract(V, F, params, topo)
+"""
+
+
+def _cylinder():
+    import trimesh
+
+    m = trimesh.creation.cylinder(radius=0.3, height=0.8, sections=32)
+    V, F = np.asarray(m.vertices), np.asarray(m.faces)
+    for _ in range(2):  # interior vertices, so that the rims alone do not rebuild it exactly
+        V, F = trimesh.remesh.subdivide(V, F)
+    return V, F
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    work = tmp_path_factory.mktemp("sweeps")
+    meshes = work / "meshes"
+    meshes.mkdir()
+    _write_obj(meshes / "box.obj", *_box(4))
+    _write_obj(meshes / "cyl.obj", *_cylinder())
+    (work / "toysweep.py").write_text(TOY_SWEEP)
+    cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}],
+           "fixed_patches": {"box": 6, "cyl": 6},
+           "methods": {"swfg": {"sweep": {"param": "n_patches", "values": [4, 8]}},
+                       "dihedral": {"sweep": {"param": "angle_deg", "values": [10, 30, 60]}},
+                       "crest": {"sweep": {"param": "T", "values": [0.3, 3]}},
+                       "toy": {"entry": "toysweep:extract_or_fail", "label": "Toy",
+                               "sweep": {"param": "angle_deg", "values": [13, 45, 20]}}},
+           "timeouts": {"extract": 120, "evaluate": 120}, "figures": {"enabled": False}}
+    (work / "config.yaml").write_text(json.dumps(cfg))
+    return work, {"PYTHONPATH": str(work)}
+
+
+def test_sweep_of_one_model_runs_only_that_model(sweep_dir):
+    work, env = sweep_dir
+    snakemake(work, "--cores", "2", "results/figures/ratedistortion/cyl.png", timeout=600, env=env)
+    res = work / "results"
+    assert (res / "figures" / "ratedistortion" / "cyl.png").stat().st_size > 20_000  # a figure, not N.A.
+    assert not (res / "meshes" / "box.ply").exists()  # nothing of the other model
+    # the two methods' sweep points are real jobs: their wireframes, records and metrics exist
+    for method, value in [("dihedral", "angle_deg=10"), ("dihedral", "angle_deg=60"), ("crest", "T=0.3")]:
+        rec = json.loads((res / "sweeps" / method / value / "cyl.metrics.json").read_text())
+        assert rec["study"] == "sweeps" and rec["variant"] == value
+        # crest lines find nothing on the planar facets: an N.A. point with its reason
+        assert (rec["status"], rec["reason"]) in {("ok", ""), ("na", "empty wireframe")}, rec
+        wire = json.loads((res / "sweeps" / method / value / "cyl.wire.json").read_text())
+        assert wire["params"][value.split("=")[0]] == float(value.split("=")[1])
+    # the default's value (30) is the Table 2 job's, not run again
+    assert not (res / "sweeps" / "dihedral" / "angle_deg=30").exists()
+    # one job ran all of a method's points on the model
+    assert len(list((res / "logs" / "sweeps" / "dihedral").glob("*.log"))) == 1
+    # a failing point is a failure record with its reason, the others unaffected
+    bad = json.loads((res / "sweeps" / "toy" / "angle_deg=13" / "cyl.metrics.json").read_text())
+    assert bad["status"] == "failed" and "toy refuses 13 degrees" in bad["reason"]
+    ok = json.loads((res / "sweeps" / "toy" / "angle_deg=45" / "cyl.metrics.json").read_text())
+    assert ok["status"] == "ok"
+    # lower angle thresholds take more edges: the dihedral sweep is a sweep
+    lengths = {v: json.loads((res / "sweeps" / "dihedral" / v / "cyl.metrics.json").read_text())
+               ["wireframe"]["total_length"] for v in ("angle_deg=10", "angle_deg=60")}
+    assert lengths["angle_deg=10"] > 2 * lengths["angle_deg=60"], lengths
+
+
+def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
+    work, env = sweep_dir
+    snakemake(work, "--cores", "2", timeout=900, env=env)
+    res = work / "results"
+    s = pd.read_csv(res / "sweeps" / "summary.csv", keep_default_na=False)
+    # per model: swfg default + 2, dihedral default(=30) + 2, crest default + 2, toy default + 3
+    assert len(s) == 2 * (3 + 3 + 3 + 4)
+    assert set(s[s.variant == "angle_deg=13"].status) == {"failed"}
+    assert (s[s.variant == "default"]["default"].astype(str) == "True").all()
+    assert (s[(s.method == "dihedral") & (s.variant == "default")]["value"].astype(float) == 30).all()
+    t = _table(work, "table2_budget")
+    assert list(t.index[:2]) == ["box", "cyl"] and t.index[2].startswith("summary")
+    assert set(t["Budget rule"][:2]) <= {"median default length",
+                                          "median default length, moved into the common swept range"}
+    # the box's 12 edges come out of every dihedral threshold (and SWFG, toy): exact, all tied
+    assert float(t.loc["box", "Dihedral H"]) < 1e-6
+    assert [int(t.loc["box", f"{m} best"]) for m in ("SWFG", "Dihedral", "Toy")] == [1, 1, 1]
+    # cyl: the budget is the median default length, the rims' 3.23; SWFG's sweep is longer
+    # (7.3-11.5): N.A., not extrapolated; the sweeps share no range, so the budget stays
+    assert float(t.loc["cyl", "Budget"]) == pytest.approx(float(t.loc["cyl", "Target"]))
+    assert t.loc["cyl", "SWFG H"] == "N.A." and float(t.loc["cyl", "Dihedral H"]) > 1e-4
+    assert t.loc["cyl", "Crest lines points"] == "0"  # empty wireframes: no usable point
+    t2 = _table(work, "table2_distance")
+    for col in ("Dihedral curves", "Dihedral length", "Dihedral pinned", "Dihedral junctions"):
+        assert t2.loc["box", col] != "N.A."
+    assert int(t2.loc["box", "Dihedral curves"]) == 12 and int(t2.loc["box", "Dihedral junctions"]) == 8
+
+
+def test_sweeps_disabled_restore_the_plain_dag(tmp_path):
+    work = _plan_dir(tmp_path, {"sweeps": {"enabled": False}})
+    plan = snakemake(work, "-n", "--cores", "2")
+    for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest", "variant_collect", "table_budget",
+                 "figure_ratedistortion"):
+        assert f"rule {rule}:" not in plan
+    assert re.search(r"evaluate\s+3\b", plan)
+    (tmp_path / "on").mkdir()
+    on = snakemake(_plan_dir(tmp_path / "on"), "-n", "--cores", "2")
+    for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest"):  # one job per method and model
+        assert re.search(rf"{rule}\s+1\b", on), on[-3000:]

@@ -45,13 +45,15 @@ def job_from_snakemake(name: str, smk) -> dict:
 
     timeout_key = JOBS[name].timeout
     timeout = (smk.config.get("timeouts") or {}).get(timeout_key) if timeout_key else None
+    params = {k: _plain(v) for k, v in smk.params.items() if k != "job"}
+    timeout = params.pop("timeout_s", None) or timeout  # a rule may set its own (a batch of points)
     return {
         "job": name,
         "rule": smk.rule,
         "wildcards": {k: str(v) for k, v in smk.wildcards.items()},
         "input": {k: _plain(v) for k, v in smk.input.items()},
         "output": {k: _plain(v) for k, v in smk.output.items()},
-        "params": {k: _plain(v) for k, v in smk.params.items() if k != "job"},
+        "params": params,
         "log": str(smk.log[0]) if len(smk.log) else None,
         "timeout_s": float(timeout) if timeout else None,
         "threads": int(smk.threads),

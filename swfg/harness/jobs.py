@@ -112,8 +112,8 @@ def evaluate(job: dict) -> None:
 
 def extract_evaluate(job: dict) -> None:
     """One point of a study (a method variant on one model): :func:`extract` then
-    :func:`evaluate` on its wireframe, in one process; outputs ``wire``, ``obj``, ``record``
-    (the extraction's) and ``metrics``, ``recon`` (the evaluation's)."""
+    :func:`evaluate` on its wireframe; outputs ``wire``, ``obj``, ``record`` (the extraction's)
+    and ``metrics``, ``recon`` (the evaluation's)."""
     out, p = job["output"], job["params"]
     extract({**job, "output": {k: out[k] for k in ("wire", "obj", "record")},
              "params": {"method": p["method"]}})
@@ -121,6 +121,35 @@ def extract_evaluate(job: dict) -> None:
                                "record_extract": out["record"]},
               "output": {k: out[k] for k in ("metrics", "recon")},
               "params": {"evaluate": p["evaluate"]}})
+
+
+def variant_points(job: dict) -> None:
+    """Every variant of one method in a study on one model (``params.variants``, their
+    ``params.methods``), one after the other in this process: :func:`extract_evaluate` each. A
+    point that raises gets failure records with its reason (its ``record.json`` and
+    ``metrics.json``; the wireframe files too) and the next point runs; nothing reads a
+    variant's reconstructed surface, so it is not kept."""
+    import tempfile
+
+    from .isolation import write_failure
+
+    out, p = job["output"], job["params"]
+    for i, name in enumerate(p["variants"]):
+        wildcards = {"study": p["study"], "method": p["method_name"], "variant": name,
+                     "model": job["wildcards"]["model"]}
+        files = {k: out[k][i] for k in ("wire", "obj", "record", "metrics")}
+        with tempfile.TemporaryDirectory(prefix="swfg-point-") as tmp:
+            point = {**job, "wildcards": wildcards, "output": {**files, "recon": f"{tmp}/recon.ply"},
+                     "params": {"method": p["methods"][i], "evaluate": p["evaluate"]}}
+            try:
+                extract_evaluate(point)
+            except Exception as exc:  # noqa: BLE001 — one point's failure is that point's record
+                import traceback
+
+                traceback.print_exc()
+                _say(f"point {name} failed: {type(exc).__name__}: {exc}")
+                write_failure({**point, "output": files, "job": "extract_evaluate"},
+                              f"{type(exc).__name__}: {exc}"[:2000])
 
 
 def collect(job: dict) -> None:
@@ -211,8 +240,8 @@ JOBS = {
     "mesh": Job(mesh, timeout="mesh"),
     "extract": Job(extract, timeout="extract", upstream=("record_mesh",)),
     "evaluate": Job(evaluate, timeout="evaluate", upstream=("record_mesh", "record_extract")),
-    # timeout: the extraction's, the longer of the two limits
-    "extract_evaluate": Job(extract_evaluate, timeout="extract", upstream=("record_mesh",)),
+    # timeout: the rule's params.timeout_s (the points' extract + evaluate limits summed)
+    "variant_points": Job(variant_points, upstream=("record_mesh",)),
     "collect": Job(collect, isolated=False),
     "tables": Job(tables, isolated=False),
     "figure_search": Job(figure_search, timeout="figures", upstream=("record_extract",)),

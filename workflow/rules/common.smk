@@ -24,26 +24,20 @@ def alternation(names):
     return "|".join(re.escape(n) for n in names) or "(?!)"
 
 
-def variant(w):
-    """The :class:`swfg.harness.config.Variant` of a job's ``study``/``variant`` wildcards
-    (None for the methods' own runs)."""
-    wc = dict(w.items())
-    if "variant" not in wc:
-        return None
-    v = VARIANTS[wc["study"]].get((wc["method"], wc["variant"]))
-    if v is None or wc["model"] not in v.models:
-        raise ValueError(f"no variant {wc['variant']!r} of {wc['method']!r} for model "
-                         f"{wc['model']!r} in study {wc['study']!r}")
-    return v
-
-
 def extract_params(w):
-    """A job's method: its entry, its full resolved parameters (a variant's overrides applied),
-    the evaluation's sharp rule."""
-    v = variant(w)
+    """A job's method: its entry, its full resolved parameters, the evaluation's sharp rule."""
+    return method_spec(w.method, w.model)
+
+
+def point_params(v, model):
+    """:func:`extract_params` of the :class:`swfg.harness.config.Variant` ``v`` on ``model``."""
+    return method_spec(v.method, model, v.overrides)
+
+
+def method_spec(method, model, overrides=None):
     return {
-        "entry": config["methods"][w.method]["entry"],
-        "params": cfg.method_params(config, w.method, w.model, v.overrides if v else None),
+        "entry": config["methods"][method]["entry"],
+        "params": cfg.method_params(config, method, model, overrides),
         "sharp_angle_deg": SETTINGS["reconstruction"]["sharp_angle_deg"],
     }
 
