@@ -113,11 +113,55 @@ def evaluate(job: dict) -> None:
         extraction=ext_rec.get("timing"), wireframe=ext_rec.get("stats"), **res))
 
 
+def extract_evaluate(job: dict) -> None:
+    """One point of a study (a method variant on one model): :func:`extract` then
+    :func:`evaluate` on its wireframe; outputs ``wire``, ``obj``, ``record`` (the extraction's)
+    and ``metrics``, ``recon`` (the evaluation's)."""
+    out, p = job["output"], job["params"]
+    extract({**job, "output": {k: out[k] for k in ("wire", "obj", "record")},
+             "params": {"method": p["method"]}})
+    evaluate({**job, "input": {**job["input"], "wire": out["wire"], "obj": out["obj"],
+                               "record_extract": out["record"]},
+              "output": {k: out[k] for k in ("metrics", "recon")},
+              "params": {"evaluate": p["evaluate"]}})
+
+
+def variant_points(job: dict) -> None:
+    """Every variant of one method in a study on one model (``params.variants``, their
+    ``params.methods``), one after the other in this process: :func:`extract_evaluate` each. A
+    point that raises gets failure records with its reason (its ``record.json`` and
+    ``metrics.json``; the wireframe files too) and the next point runs; nothing reads a
+    variant's reconstructed surface, so it is not kept."""
+    import tempfile
+
+    from .isolation import write_failure
+
+    out, p = job["output"], job["params"]
+    for i, name in enumerate(p["variants"]):
+        wildcards = {"study": p["study"], "method": p["method_name"], "variant": name,
+                     "model": job["wildcards"]["model"]}
+        files = {k: out[k][i] for k in ("wire", "obj", "record", "metrics")}
+        with tempfile.TemporaryDirectory(prefix="swfg-point-") as tmp:
+            point = {**job, "wildcards": wildcards, "output": {**files, "recon": f"{tmp}/recon.ply"},
+                     "params": {"method": p["methods"][i], "evaluate": p["evaluate"]}}
+            try:
+                extract_evaluate(point)
+            except Exception as exc:  # noqa: BLE001 — one point's failure is that point's record
+                import traceback
+
+                traceback.print_exc()
+                _say(f"point {name} failed: {type(exc).__name__}: {exc}")
+                write_failure({**point, "output": files, "job": "extract_evaluate"},
+                              f"{type(exc).__name__}: {exc}"[:2000])
+
+
 def collect(job: dict) -> None:
-    """All metrics records → one long table (``results/metrics/summary.csv``)."""
+    """All metrics records → one long table (``results/metrics/summary.csv``; a study's
+    ``results/{study}/summary.csv`` with its key columns from ``params.point_keys``)."""
     from ..tables import collect_metrics
 
-    df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"])
+    df = collect_metrics(job["input"]["metrics"], job["input"]["extract_records"],
+                         (job.get("params") or {}).get("point_keys"))
     atomic_write(job["output"]["summary"], df.to_csv(index=False))
 
 
@@ -157,6 +201,24 @@ def figure_bars(job: dict) -> None:
 
     distance_bars(job["input"]["summary"], job["output"]["png"], job["params"]["methods"],
                   job["params"].get("labels"))
+
+
+def figure_ratedistortion(job: dict) -> None:
+    """One model's rate-distortion figure from its sweep points' records (the same collection
+    as a study's summary, restricted to the model)."""
+    from ..figures import ratedistortion_figure
+    from ..tables import collect_metrics
+
+    i, p = job["input"], job["params"]
+    df = collect_metrics(i["metrics"], i["extract_records"], p["point_keys"])
+    ratedistortion_figure(df, job["output"]["png"], job["wildcards"]["model"], p["methods"],
+                          p.get("labels"), max(p.get("taus") or [0.02]))
+
+
+def table_budget(job: dict) -> None:
+    from ..tables import write_budget
+
+    write_budget(job["input"]["summary"], job["output"], job["params"])
 
 
 def view(job: dict) -> None:
@@ -200,6 +262,8 @@ JOBS = {
     "mesh": Job(mesh, timeout="mesh"),
     "extract": Job(extract, timeout="extract", upstream=("record_mesh",)),
     "evaluate": Job(evaluate, timeout="evaluate", upstream=("record_mesh", "record_extract")),
+    # timeout: the rule's params.timeout_s (the points' extract + evaluate limits summed)
+    "variant_points": Job(variant_points, upstream=("record_mesh",)),
     "collect": Job(collect, isolated=False),
     "tables": Job(tables, isolated=False),
     "figure_search": Job(figure_search, timeout="figures", upstream=("record_extract",)),
@@ -208,4 +272,6 @@ JOBS = {
     "figure_bars": Job(figure_bars, isolated=False),
     "view": Job(view, timeout="figures", upstream=("record_mesh", "record_extract")),
     "views_index": Job(views_index, isolated=False),
+    "figure_ratedistortion": Job(figure_ratedistortion, timeout="figures", upstream=("record_mesh",)),
+    "table_budget": Job(table_budget, isolated=False),
 }

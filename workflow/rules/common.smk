@@ -14,6 +14,9 @@ PATCH_METHODS = [m for m in METHODS if config["methods"][m]["patches"]]
 LABELS = {m: config["methods"][m].get("label", m) for m in METHODS}
 SETTINGS = cfg.settings(config)
 JOB_SCRIPT = "../scripts/job.py"
+# {study: {(method, name): Variant}}: methods run with overridden parameters (variants.smk)
+VARIANTS = cfg.variants(config, list(MODELS))
+STUDIES = list(VARIANTS)
 
 
 def alternation(names):
@@ -23,9 +26,18 @@ def alternation(names):
 
 def extract_params(w):
     """A job's method: its entry, its full resolved parameters, the evaluation's sharp rule."""
+    return method_spec(w.method, w.model)
+
+
+def point_params(v, model):
+    """:func:`extract_params` of the :class:`swfg.harness.config.Variant` ``v`` on ``model``."""
+    return method_spec(v.method, model, v.overrides)
+
+
+def method_spec(method, model, overrides=None):
     return {
-        "entry": config["methods"][w.method]["entry"],
-        "params": cfg.method_params(config, w.method, w.model),
+        "entry": config["methods"][method]["entry"],
+        "params": cfg.method_params(config, method, model, overrides),
         "sharp_angle_deg": SETTINGS["reconstruction"]["sharp_angle_deg"],
     }
 
