@@ -76,7 +76,7 @@ def _measure(path: str) -> dict:
 
     # worst case: an objective that never settles runs n0, n0+step, ..., n_max
     t, c = time.perf_counter(), time.process_time()
-    _, full_curve = patch_search(SearchParams(tol=0.0))
+    _, full_curve = patch_search(SearchParams(coarse=1, patience=10_000))  # every grid n
     full_s, full_cpu = time.perf_counter() - t, time.process_time() - c
 
     return {
