@@ -24,8 +24,9 @@ import traceback
 from pathlib import Path
 
 from .. import process
-from ..io import atomic_write, temp_prefix
+from ..io import atomic_write
 from . import records
+from .records import output_paths, remove_temps, write_failure
 
 
 def _plain(value):
@@ -100,7 +101,7 @@ def run(job: dict, spec) -> int:
         return 0
     except process.Interrupted as exc:
         _log(log, f"interrupted ({exc}): outputs not written")
-        _remove_temps(job)
+        remove_temps(job)
         raise SystemExit(process.INTERRUPTED) from None
     finally:
         if log is not sys.stderr:
@@ -149,7 +150,7 @@ def _run_child(job: dict, log) -> str | None:
                                timeout=job.get("timeout_s"), watch_pid=watch,
                                stdout=log, stderr=log, env=_child_env(job.get("threads", 1)))
         except process.TimedOut as exc:
-            _remove_temps(job)
+            remove_temps(job)
             return f"timeout: {exc} (job timeout)"
         if code == 0:
             return None
@@ -167,43 +168,6 @@ def _child_env(threads: int) -> dict:
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
         env[var] = str(max(1, int(threads or 1)))
     return env
-
-
-def output_paths(job: dict) -> list[str]:
-    out = []
-    for v in job["output"].values():
-        out.extend(v if isinstance(v, list) else [v])
-    return out
-
-
-def _remove_temps(job: dict) -> None:
-    """A killed child leaves :func:`swfg.io.atomic_write`'s temp files behind."""
-    for path in output_paths(job):
-        for tmp in Path(path).parent.glob(f"{temp_prefix(path)}*.tmp"):
-            tmp.unlink(missing_ok=True)
-
-
-def write_failure(job: dict, reason: str, stage: str | None = None, **extra) -> None:
-    """Write every declared output of ``job`` as a failure placeholder (see module doc)."""
-    rec = records.make(records.FAILED, stage or job["job"], job["wildcards"], reason, **extra)
-    _remove_temps(job)
-    for path in output_paths(job):
-        suffix = Path(path).suffix.lower()
-        try:
-            if suffix == ".json":
-                records.write(path, rec)
-            elif suffix == ".png":
-                from ..figures import na_figure
-
-                na_figure(path, " ".join(job["wildcards"].values()), reason)
-            elif suffix == ".html":
-                import html
-
-                atomic_write(path, f"<p><b>N.A.</b> — {html.escape(str(reason))}</p>\n")
-            else:
-                atomic_write(path, b"")
-        except Exception:  # a placeholder that cannot be drawn must still exist
-            atomic_write(path, b"")
 
 
 def child_main(job_file: str) -> int:

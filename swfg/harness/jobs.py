@@ -134,8 +134,6 @@ def variant_points(job: dict) -> None:
     variant's reconstructed surface, so it is not kept."""
     import tempfile
 
-    from .isolation import write_failure
-
     out, p = job["output"], job["params"]
     for i, name in enumerate(p["variants"]):
         wildcards = {"study": p["study"], "method": p["method_name"], "variant": name,
@@ -151,7 +149,7 @@ def variant_points(job: dict) -> None:
 
                 traceback.print_exc()
                 _say(f"point {name} failed: {type(exc).__name__}: {exc}")
-                write_failure({**point, "output": files, "job": "extract_evaluate"},
+                records.write_failure({**point, "output": files, "job": "extract_evaluate"},
                               f"{type(exc).__name__}: {exc}"[:2000])
 
 

@@ -10,62 +10,7 @@
 # with its reason and the others go on. One job per point cost ~2 s of interpreter start-up and
 # imports (numpy, scipy, trimesh, pymeshlab) plus the mesh load per point: as much as the work of
 # most points, and over the time budget of `make reproduce`.
-import functools
-
-
-def variant_file(study, method, name, model, kind):
-    """Where a variant point's ``kind`` file (wire.json, wire.obj, record.json, metrics.json) is."""
-    return f"results/{study}/{method}/{name}/{model}.{kind}"
-
-
-VARIANT_KINDS = {"wire": "wire.json", "obj": "wire.obj", "record": "record.json", "metrics": "metrics.json"}
-
-
-def variant_groups():
-    """``[(study, method, models, [Variant])]``: the variants one job runs, grouped so that they
-    share their models; variants that resolve to the method's own run on every model are left
-    out (the Table 2 job is that point)."""
-    groups = {}
-    for study, vs in VARIANTS.items():
-        for (method, name), v in vs.items():
-            if all(cfg.is_default(config, v, model) for model in v.models):
-                continue
-            groups.setdefault((study, method, v.models), []).append(v)
-    return [(s, m, models, vs) for (s, m, models), vs in groups.items()]
-
-
-def study_points(study, models=None):
-    """Every (method, variant, model) point of a study, the methods' own runs included: dicts of
-    the summary's key columns plus the ``metrics`` and ``record`` paths holding its results."""
-    return _study_points(study, tuple(models or MODELS))
-
-
-@functools.lru_cache(maxsize=None)  # input functions ask once per job; parameters resolve once
-def _study_points(study, models):
-    pts = []
-    for model in models:
-        for method in METHODS:
-            own = {"metrics": expand(rules.evaluate.output.metrics, method=method, model=model)[0],
-                   "record": expand(rules.extract.output.record, method=method, model=model)[0]}
-            mine = {"study": study, "method": method, "variant": cfg.DEFAULT, "model": model,
-                    "default": True, **own}
-            pts.append(mine)
-            for (m, name), v in VARIANTS[study].items():
-                if m != method or model not in v.models:
-                    continue
-                key = {"study": study, "method": method, "variant": name, "model": model, **v.keys}
-                if cfg.is_default(config, v, model):
-                    mine.update({k: x for k, x in key.items() if k != "variant"})
-                    continue
-                pts.append({**key, "default": False,
-                            "metrics": variant_file(study, method, name, model, "metrics.json"),
-                            "record": variant_file(study, method, name, model, "record.json")})
-    return pts
-
-
-def point_keys(points):
-    """The summary's key columns of ``points`` (paths dropped)."""
-    return [{k: v for k, v in p.items() if k not in ("metrics", "record")} for p in points]
+# (variant_file, variant_groups, study_points: workflow/rules/common.smk)
 
 
 for _study, _method, _models, _vs in variant_groups():
