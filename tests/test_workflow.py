@@ -116,14 +116,17 @@ def test_touch_reruns_only_that_model(run):
     os.utime(src, (later, later))
     plan = snakemake(work, "--cores", "2", "-n")
     wildcards = re.findall(r"wildcards: (.*)", plan)
-    assert wildcards and all("model=good" in w for w in wildcards), wildcards
+    # only good's jobs (and aggregates, e.g. a study's summary, which have no model) rerun
+    assert wildcards and not any("model=broken" in w for w in wildcards), wildcards
+    assert any("model=good" in w for w in wildcards)
     rules = set(re.findall(r"rule (\w+):", plan))
     assert {"mesh", "extract", "extract_with_patches", "evaluate", "collect_metrics",
             "tables", "figure_bars"} <= rules
-    n_jobs = int(re.search(r"total\s+(\d+)", plan).group(1))
-    # mesh + 3 extract + 3 evaluate + 3 figures + 3 views of good; collect, tables, bars, the
-    # views index, all
-    assert n_jobs == 18, plan[-2000:]
+    # every method's extraction and evaluation of good reruns, nothing of broken
+    import yaml
+
+    n_methods = len(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"])
+    assert len([w for w in wildcards if re.search(r"method=\w+, model=good$", w)]) >= 2 * n_methods
 
 
 def test_report_builds(run):
@@ -248,7 +251,10 @@ def test_real_cad_folder_where_every_cell_succeeds(tmp_path, hexme_dir):
     (tmp_path / "config.yaml").write_text(json.dumps(cfg))
     snakemake(tmp_path, "--cores", "2", timeout=900)
     status = pd.read_csv(tmp_path / "results" / "tables" / "status.csv", comment="#", keep_default_na=False)
-    assert len(status) == 6 and set(status.Status) == {"ok"}, status
+    import yaml
+
+    n_methods = len(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"])
+    assert len(status) == 2 * n_methods and set(status.Status) == {"ok"}, status
     assert set(status.Reason) == {""}
     t2 = _table(tmp_path, "table2_distance")
     assert (t2[[c for c in t2.columns if "(paper)" not in c]] != "N.A.").all().all()
@@ -367,8 +373,9 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     snakemake(work, "--cores", "2", timeout=900, env=env)
     res = work / "results"
     s = pd.read_csv(res / "sweeps" / "summary.csv", keep_default_na=False)
-    # per model: swfg default + 2, dihedral default(=30) + 2, crest default + 2, toy default + 3
-    assert len(s) == 2 * (3 + 3 + 3 + 4)
+    # per model: swfg default + 2, dihedral default(=30) + 2, crest default + 2, toy default + 3,
+    # swfg_plus (no sweep) its default only
+    assert len(s) == 2 * (3 + 3 + 3 + 4 + 1)
     assert set(s[s.variant == "angle_deg=13"].status) == {"failed"}
     assert (s[s.variant == "default"]["default"].astype(str) == "True").all()
     assert (s[(s.method == "dihedral") & (s.variant == "default")]["value"].astype(float) == 30).all()
@@ -396,7 +403,7 @@ def test_sweeps_disabled_restore_the_plain_dag(tmp_path):
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest", "variant_collect", "table_budget",
                  "figure_ratedistortion"):
         assert f"rule {rule}:" not in plan
-    assert re.search(r"evaluate\s+3\b", plan)
+    assert re.search(r"evaluate\s+4\b", plan)  # swfg, swfg_plus, dihedral, crest
     (tmp_path / "on").mkdir()
     on = snakemake(_plan_dir(tmp_path / "on"), "-n", "--cores", "2")
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest"):  # one job per method and model

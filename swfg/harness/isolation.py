@@ -26,7 +26,7 @@ from pathlib import Path
 from .. import process
 from ..io import atomic_write
 from . import records
-from .records import output_paths, remove_temps, write_failure
+from .placeholders import output_paths, remove_temps, write_failure
 
 
 def _plain(value):

@@ -13,7 +13,7 @@ from typing import Callable, NamedTuple
 
 from .. import resources
 from ..io import atomic_write, read_json, write_json
-from . import records
+from . import placeholders, records
 
 GT_NONE = "swfg-groundtruth/none"
 
@@ -149,7 +149,7 @@ def variant_points(job: dict) -> None:
 
                 traceback.print_exc()
                 _say(f"point {name} failed: {type(exc).__name__}: {exc}")
-                records.write_failure({**point, "output": files, "job": "extract_evaluate"},
+                placeholders.write_failure({**point, "output": files, "job": "extract_evaluate"},
                               f"{type(exc).__name__}: {exc}"[:2000])
 
 

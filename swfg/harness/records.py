@@ -12,9 +12,7 @@ the metrics file ``results/metrics/{method}/{model}.json`` itself. Fields every 
 """
 from __future__ import annotations
 
-from pathlib import Path
-
-from ..io import atomic_write, read_json, temp_prefix, write_json
+from ..io import read_json, write_json
 
 OK, NA, FAILED = "ok", "na", "failed"
 STATUSES = (OK, NA, FAILED)
@@ -68,44 +66,3 @@ def first_failure(paths: dict) -> dict | None:
                 reason = f"{origin(rec)} failed: {reason}"
             return {"reason": reason, "origin": origin(rec)}
     return None
-
-
-# --------------------------------------------------------------------------------------------
-# failure placeholders for every output of a job
-
-
-def output_paths(job: dict) -> list[str]:
-    out = []
-    for v in job["output"].values():
-        out.extend(v if isinstance(v, list) else [v])
-    return out
-
-
-def remove_temps(job: dict) -> None:
-    """A killed child leaves :func:`swfg.io.atomic_write`'s temp files behind."""
-    for path in output_paths(job):
-        for tmp in Path(path).parent.glob(f"{temp_prefix(path)}*.tmp"):
-            tmp.unlink(missing_ok=True)
-
-
-def write_failure(job: dict, reason: str, stage: str | None = None, **extra) -> None:
-    """Write every declared output of ``job`` as a failure placeholder (see module doc)."""
-    rec = make(FAILED, stage or job["job"], job["wildcards"], reason, **extra)
-    remove_temps(job)
-    for path in output_paths(job):
-        suffix = Path(path).suffix.lower()
-        try:
-            if suffix == ".json":
-                write(path, rec)
-            elif suffix == ".png":
-                from ..figures import na_figure
-
-                na_figure(path, " ".join(job["wildcards"].values()), reason)
-            elif suffix == ".html":
-                import html
-
-                atomic_write(path, f"<p><b>N.A.</b> — {html.escape(str(reason))}</p>\n")
-            else:
-                atomic_write(path, b"")
-        except Exception:  # a placeholder that cannot be drawn must still exist
-            atomic_write(path, b"")
