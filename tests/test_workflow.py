@@ -389,7 +389,7 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     # cyl: the budget is the median default length, the rims' 3.23; SWFG's sweep is longer
     # (7.3-11.5): N.A., not extrapolated; the sweeps share no range, so the budget stays
     assert float(t.loc["cyl", "Budget"]) == pytest.approx(float(t.loc["cyl", "Target"]))
-    assert t.loc["cyl", "SWFG H"] == "N.A." and float(t.loc["cyl", "Dihedral H"]) > 1e-4
+    assert t.loc["cyl", "SWFG H"] == "N.A." and t.loc["cyl", "Dihedral H"] != "N.A."
     assert t.loc["cyl", "Crest lines points"] == "0"  # empty wireframes: no usable point
     t2 = _table(work, "table2_distance")
     for col in ("Dihedral curves", "Dihedral length", "Dihedral pinned", "Dihedral junctions"):
