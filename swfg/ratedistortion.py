@@ -102,10 +102,10 @@ def target(gt_sharp_length, default_lengths):
 
 
 def budget(gt_sharp_length, default_lengths, ranges=()):
-    """The common wireframe-length budget of one model: the :func:`target`, moved to the nearest
-    end of the length range every method's sweep covers when it lies outside it (so that every
-    method is read off its own measurements rather than N.A.; no move when the sweeps share no
-    range).
+    """The common wireframe-length budget of one model: the :func:`target` where as many
+    methods' sweeps cover it as cover any length, else the nearest length (in log) that the most
+    sweeps cover — the nearest end of the range all sweeps share when there is one — so that as
+    many methods as possible are read off their own measurements rather than N.A.
 
     Parameters
     ----------
@@ -114,16 +114,25 @@ def budget(gt_sharp_length, default_lengths, ranges=()):
 
     Returns
     -------
-    (budget or None, target or None, rule): rule is :func:`target`'s, plus ``", moved into the
-    common swept range"`` when the budget is not the target.
+    (budget or None, target or None, rule): rule is :func:`target`'s, plus ``", moved to the
+    nearest length k of m sweeps cover"`` when the budget is not the target.
     """
     goal, rule = target(gt_sharp_length, default_lengths)
     ranges = [r for r in ranges if r is not None]
     if goal is None or not ranges:
         return goal, goal, rule
-    lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
-    b = goal if lo > hi else min(max(goal, lo), hi)
-    return b, goal, rule + (", moved into the common swept range" if b != goal else "")
+
+    def cover(x):
+        return sum(lo <= x <= hi for lo, hi in ranges)
+
+    # the most-covered lengths form intervals whose ends are range ends: the nearest one to the
+    # target is the target itself or one of those ends
+    candidates = [goal] + [x for r in ranges for x in r]
+    best = max(cover(x) for x in candidates)
+    b = min((x for x in candidates if cover(x) == best), key=lambda x: (abs(math.log(x / goal)), x))
+    if b == goal:
+        return goal, goal, rule
+    return b, goal, f"{rule}, moved to the nearest length {best} of {len(ranges)} sweeps cover"
 
 
 def swept_range(length, error):

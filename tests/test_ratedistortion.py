@@ -69,9 +69,13 @@ def test_budget_rule():
     assert rd.budget(12.0, [], [(5, 20), (10, 30)]) == (12.0, 12.0, "sharp B-rep length")
     # above a sweep's longest point: moved down to the common range's end
     b, goal, rule = rd.budget(26.3, [], [(22, 31), (21, 25.7), (12.7, 25.1)])
-    assert (b, goal) == (25.1, 26.3) and rule.endswith("moved into the common swept range")
-    # sweeps sharing no range: not moved (the methods that miss it are N.A.)
-    assert rd.budget(5.0, [], [(1, 2), (3, 4)])[0] == 5.0
+    assert (b, goal) == (25.1, 26.3) and rule.endswith("moved to the nearest length 3 of 3 sweeps cover")
+    # sweeps sharing no range (the tap stand-in's case): the nearest length to the target 0.875
+    # that the most sweeps cover, 2 of 3 on [4.26, 10.71] and [10.95, 23.9]: 4.26
+    b, _, rule = rd.budget(0.875, [], [(10.95, 23.9), (2.59, 34.0), (4.26, 10.71)])
+    assert b == 4.26 and rule.endswith("2 of 3 sweeps cover")
+    assert rd.budget(5.0, [], [(1, 2), (3, 4)])[0] == 4  # one sweep at most: the nearest end
+    assert rd.budget(3.5, [], [(1, 2), (3, 4)])[0] == 3.5  # covered by one: stays
 
 
 def test_geometric_mean():
@@ -101,10 +105,11 @@ def test_table2_budget_reads_each_method_at_the_common_budget():
     assert t.loc["cad", "B H"] == pytest.approx(0.01 * (4 / 3) ** -1)  # slope -1 from (3,.01) to (6,.005)
     assert t.loc["cad", "A RMS"] == pytest.approx(0.002)
     assert (t.loc["cad", "A best"], t.loc["cad", "B best"]) == (0, 1)
-    # mesh: median default length 3.5 lies outside both sweeps' ranges and they share none:
-    # not moved, both N.A., so no "best" either
-    assert t.loc["mesh", "Budget"] == 3.5 and t.loc["mesh", "Budget rule"] == "median default length"
-    assert pd.isna(t.loc["mesh", "A H"]) and pd.isna(t.loc["mesh", "B H"])
+    # mesh: the median default length 3.5 lies outside both sweeps' ranges, which share none:
+    # moved to the nearer end of one (5, b's; 2, a's, is farther in log), a N.A., no "best"
+    assert t.loc["mesh", "Target"] == 3.5 and t.loc["mesh", "Budget"] == 5
+    assert t.loc["mesh", "Budget rule"] == "median default length, moved to the nearest length 1 of 2 sweeps cover"
+    assert pd.isna(t.loc["mesh", "A H"]) and t.loc["mesh", "B H"] == pytest.approx(0.05)
     assert pd.isna(t.loc["mesh", "A best"]) and t.loc["mesh", "B points"] == 2
     summary = t.iloc[-1]
     assert summary.name.startswith("summary (1 models")

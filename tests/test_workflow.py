@@ -340,8 +340,7 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     assert (s[(s.method == "dihedral") & (s.variant == "default")]["value"].astype(float) == 30).all()
     t = _table(work, "table2_budget")
     assert list(t.index[:2]) == ["box", "cyl"] and t.index[2].startswith("summary")
-    assert set(t["Budget rule"][:2]) <= {"median default length",
-                                          "median default length, moved into the common swept range"}
+    assert all(r.startswith("median default length") for r in t["Budget rule"][:2])  # no CAD
     # the box's 12 edges come out of every dihedral threshold (and SWFG, toy): exact, all tied
     assert float(t.loc["box", "Dihedral H"]) < 1e-6
     assert [int(t.loc["box", f"{m} best"]) for m in ("SWFG", "Dihedral", "Toy")] == [1, 1, 1]
