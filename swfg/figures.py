@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 import textwrap
 
 import numpy as np
@@ -132,7 +133,10 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
     for ax, (method, path) in zip(axes[0], wires.items()):
         rec = _record(metrics[method])
         lab = labels.get(method, method)
-        wrec = _record(path)
+        from .io import read_json
+
+        # a wireframe JSON has no status; a failed extraction left a failure record in its place
+        wrec = read_json(path) if Path(path).stat().st_size else {"status": "failed", "reason": "empty file"}
         if wrec.get("status") == "failed":
             _na_axes(ax, lab, wrec.get("reason"))
             continue
