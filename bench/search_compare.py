@@ -17,8 +17,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 HEXME = Path(os.environ.get("SWFG_HEXME", ROOT.parent / "shared" / "datasets" / "hexme"))
 CACHE = Path(os.environ.get("SWFG_MESH_CACHE", "/tmp/swfg-bench-meshes"))
