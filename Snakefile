@@ -31,6 +31,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/view.smk"
 include: "workflow/rules/variants.smk"
 include: "workflow/rules/sweeps.smk"
+include: "workflow/rules/ablation.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -40,4 +41,5 @@ rule all:
         FIGURE_FILES,
         VIEW_FILES if config["figures"]["enabled"] else [],
         SWEEP_FILES,
+        ABLATION_FILES if cfg.enabled(config["ablation"], False) else [],
     default_target: True

@@ -125,6 +125,32 @@ properties:
         default: []
         description: sweep only these models (empty = every model of the run)
     additionalProperties: false
+  ablation:
+    type: object
+    default: {}
+    description: the ablation study of SWFG's steps (swfg.harness.config.ABLATION_STEPS); `snakemake ablation` builds it whatever `enabled` says
+    properties:
+      enabled:
+        description: "true: the ablation table and figure are part of the default target (make reproduce); --config strings 'true'/'false' accepted"
+        default: false
+        oneOf:
+          - {type: boolean}
+          - {type: string, enum: ["true", "false", "True", "False"]}
+      models:
+        type: array
+        items: {type: string}
+        default: []
+        description: run the ablation on these models only (empty = every model of the run)
+      method:
+        type: string
+        default: swfg
+        description: the method whose steps are switched off one at a time (its parameters must be SWFG's)
+      compare:
+        type: array
+        items: {type: string}
+        default: [swfg_plus]
+        description: methods shown beside the ablation's variants (their own Table 2 runs)
+    additionalProperties: false
   figures:
     type: object
     default: {}

@@ -31,7 +31,8 @@ KINDS = ("ridge", "valley")
 class FeatureParams:
     """SWFG's crest lines inside each patch and their β filter (§3.3.2-3.3.3).
 
-    kinds : crest-line kinds traced, "ridge" and/or "valley"
+    kinds : crest-line kinds traced, "ridge" and/or "valley"; empty: no crest lines (nor their
+        extensions; the ablation study's "no crest lines" variant)
     beta_l_ref : reading of the β filter (DESIGN.md §5.7; the value is ours): keep a line iff
         ∫C_r ds ≥ β_patch · beta_l_ref (a fraction of the diagonal)
     """
@@ -41,8 +42,7 @@ class FeatureParams:
 
     def __post_init__(self):
         self.kinds = (self.kinds,) if isinstance(self.kinds, str) else tuple(self.kinds)
-        check(bool(self.kinds) and set(self.kinds) <= set(KINDS), "features", "kinds", self.kinds,
-              f"a non-empty subset of {KINDS}")
+        check(set(self.kinds) <= set(KINDS), "features", "kinds", self.kinds, f"a subset of {KINDS}")
         check(is_number(self.beta_l_ref) and self.beta_l_ref >= 0, "features", "beta_l_ref",
               self.beta_l_ref, "a number >= 0")
 _GENERIC = np.array([0.5122, 0.6931, 0.5071])  # any direction unlikely to be ⟂ to a crest's t

@@ -49,7 +49,8 @@ class ExtensionParams:
         weighs them equally: on a weak feature the curvature term steers, elsewhere the curve's
         own direction does, as §3.3.3 describes.
     max_length : length cap of one extension (ours); an extension that has not joined another
-        curve or a patch boundary by then is dropped
+        curve or a patch boundary by then is dropped; 0: no extension at all (the ablation
+        study's "no extension" variant)
     tangent_length : length over which the curve's end tangent t_avg is averaged (ours)
     """
 

@@ -254,3 +254,70 @@ def ratedistortion_figure(df, out, model, methods, labels=None, tau: float = 0.0
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, out)
+
+
+def ablation_figure(df, out, p):
+    """The ablation study at a glance: for every row but the full method, its change against
+    the full method on each model (dots) and the median over the models (bar): H / H_full and
+    length / length_full on log axes, F1 - F1_full on a linear one (:mod:`swfg.ablation`).
+
+    Parameters
+    ----------
+    df : the ablation study's summary (:func:`swfg.tables.collect_metrics` with key columns)
+    out : PNG path
+    p : the ablation table's parameters (``rows``, ``models``, ``taus``; :func:`swfg.ablation.points`)
+    """
+    from . import ablation
+
+    tau = min(float(t) for t in p.get("taus") or [0.01])
+    pts = ablation.points(df, p)
+    med = ablation.medians(pts, p).set_index("Variant")
+    full = p["rows"][0]["label"]
+    rows = [r["label"] for r in p["rows"][1:]]
+    panels = [(c, how) for c, _, how in ablation.changes(tau)]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 0.42 * len(rows) + 1.6),
+                             sharey=True, squeeze=False)
+    y = np.arange(len(rows))[::-1]
+    for ax, (col, how) in zip(axes[0], panels):
+        # ratios as x / x_full (log axis, 1 = unchanged), differences as they are
+        to_x = (lambda v: 1.0 + np.asarray(v, dtype=float) / 100.0) if how == "ratio" else (lambda v: np.asarray(v, dtype=float))
+        lo_hi = []
+        for yy, lab in zip(y, rows):
+            v = to_x(_floats(pts.loc[pts["Variant"] == lab, col]))
+            v = v[np.isfinite(v) & ((v > 0) | (how != "ratio"))]
+            m = to_x([med.at[lab, col]])[0] if med.at[lab, col] is not None else np.nan
+            base = 1.0 if how == "ratio" else 0.0
+            if np.isfinite(m):
+                ax.barh(yy, m - base, left=base, height=0.6, color="C0", alpha=0.35)
+                ax.plot([m], [yy], "|", color="C0", ms=14, mew=2)
+            ax.plot(v, np.full(len(v), yy), "o", color="k", ms=2.8, alpha=0.6)
+            if not len(v):
+                ax.text(base, yy, "  N.A.", va="center", fontsize=7)
+            lo_hi += list(v) + ([m] if np.isfinite(m) else [])
+        if how == "ratio":
+            ax.set_xscale("log")
+            ax.axvline(1.0, color="0.3", lw=0.8)
+            if lo_hi:
+                lim = max(1.25, float(np.nanmax(np.maximum(lo_hi, 1.0 / np.clip(lo_hi, 1e-9, None)))) * 1.15)
+                ax.set_xlim(1.0 / lim, lim)
+            name = col.replace(" %", "").replace("Δ", "")
+            ax.set_xlabel(f"{name} / {name} of {full}  (log; 1 = unchanged)")
+        else:
+            ax.axvline(0.0, color="0.3", lw=0.8)
+            ax.set_xlabel(f"{col.replace('Δ', '')} − {col.replace('Δ', '')} of {full}")
+        ax.grid(axis="x", alpha=0.3, which="both")
+        ax.set_title({"ΔH %": "Hausdorff distance", "Δlength %": "wireframe length"}.get(col, "sharp-curve F1"
+                     f" @ τ={tau:g}"), fontsize=9)
+    axes[0][0].set_yticks(y, [textwrap.shorten(r, 40) for r in rows], fontsize=8)
+    n_models = len(p["models"])
+    fig.suptitle(f"What each step contributes: change against {full} per model (dots) and its "
+                 f"median over {n_models} models (bar)", fontsize=9.5)
+    fig.tight_layout()
+    return save_figure(fig, out)
+
+
+def _floats(s):
+    """A Series as floats (non-numbers NaN)."""
+    import pandas as pd
+
+    return pd.to_numeric(s, errors="coerce").to_numpy(dtype=float)

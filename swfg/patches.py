@@ -37,6 +37,8 @@ class PatchParams:
         vase's 35 into 291, which the paper's Table 1 (22, 35) and Fig. 5 (32 segments on the
         tap) rule out.
     relabel : (c, Eq. 3) reassign boundary triangles by vertex-normal L2,1 distance.
+    smooth : Alg. 1 (§3.3.4) smoothing of the patch boundaries (:func:`smooth_boundaries`);
+        false skips it (the ablation study's "no smoothing" variant; the paper always smooths)
     smooth_keeps_sharp : Alg. 1 never moves a triangle across a sharp edge (ours; see
         :func:`smooth_boundaries`: without it the boundaries of small components vanish)
     """
@@ -45,6 +47,7 @@ class PatchParams:
     alpha: float | None = 0.03
     separation_factor: float | None = 2.0
     relabel: bool = True
+    smooth: bool = True
     smooth_keeps_sharp: bool = True
 
     def __post_init__(self):
@@ -304,32 +307,65 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_ang
     return compact(labels)
 
 
-def postprocess(topo: Topology, labels, params: PatchParams | None = None) -> np.ndarray:
+def moved_faces(before, after) -> int:
+    """Number of faces whose patch changed from ``before`` to ``after``, each patch of ``after``
+    matched to the patch of ``before`` it shares most faces with (so a renumbering moves
+    nothing, and of a split patch only the faces that left the matched part count).
+
+    Parameters
+    ----------
+    before, after : (m,) int labels of the same faces
+
+    Returns
+    -------
+    int
+    """
+    before, after = compact(before), compact(after)
+    pair, count = np.unique(after * (before.max() + 1) + before, return_counts=True)
+    best = np.zeros(after.max() + 1, dtype=np.int64)
+    np.maximum.at(best, pair // (before.max() + 1), count)
+    return int(len(after) - best.sum())
+
+
+def postprocess(topo: Topology, labels, params: PatchParams | None = None,
+                stats: dict | None = None) -> np.ndarray:
     """SWFG's additions to a VSA partition, in the paper's order: coplanar merge (a), alpha
     separation (b), boundary relabelling (c); connectivity checked at the end (a no-op unless a
     step misbehaved).
+
+    ``stats`` (optional) receives what each step did: ``n_patches_vsa``,
+    ``n_patches_after_merge``, ``n_patches_after_alpha`` (patch counts after each step, equal to
+    the one before when the step is off) and ``n_faces_relabelled`` (:func:`moved_faces`).
 
     Returns
     -------
     (m,) int64 compact labels
     """
     params = params or PatchParams()
+    stats = {} if stats is None else stats
     labels = compact(labels)
+    stats["n_patches_vsa"] = int(labels.max()) + 1
     if params.merge_angle_deg:
         labels = merge_coplanar(topo, labels, params.merge_angle_deg)
+    stats["n_patches_after_merge"] = int(labels.max()) + 1
     if params.alpha is not None:
         cap = None
         if params.separation_factor is not None:
             cap = int(np.ceil(params.separation_factor * (labels.max() + 1)))
         labels = separate(topo, labels, params.alpha, max_patches=cap)
+    stats["n_patches_after_alpha"] = int(labels.max()) + 1
+    stats["n_faces_relabelled"] = 0
     if params.relabel:
-        labels = relabel_boundaries(topo, labels)
+        before, labels = labels, relabel_boundaries(topo, labels)
+        stats["n_faces_relabelled"] = moved_faces(before, labels)
     return enforce_connectivity(topo, labels)
 
 
 def patches(topo: Topology, n: int, vsa_params: VSAParams | None = None,
-            params: PatchParams | None = None, init_labels=None, seed: int = 0):
-    """SWFG's patches for ``n`` VSA proxies (§3.3.1): :func:`swfg.vsa.vsa`, then :func:`postprocess`.
+            params: PatchParams | None = None, init_labels=None, seed: int = 0,
+            stats: dict | None = None):
+    """SWFG's patches for ``n`` VSA proxies (§3.3.1): :func:`swfg.vsa.vsa`, then :func:`postprocess`
+    (``stats``: its step counts).
 
     Returns
     -------
@@ -337,4 +373,4 @@ def patches(topo: Topology, n: int, vsa_params: VSAParams | None = None,
     labels : (m,) int64 compact post-processed labels (before Alg. 1)
     """
     raw, _, _ = vsa(topo, n, vsa_params, init_labels, seed)
-    return raw, postprocess(topo, raw, params)
+    return raw, postprocess(topo, raw, params, stats)

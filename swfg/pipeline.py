@@ -39,7 +39,7 @@ from .extension import ExtensionParams, extend_endpoints
 from .merge import EXTENSION, FEATURE, Chain, MergeParams, chain_steps, merge_wireframe, patch_boundary_mask
 from .methods import Extraction
 from .params import check, is_number
-from .patches import PatchParams, patches, smooth_boundaries
+from .patches import PatchParams, moved_faces, patches, smooth_boundaries
 from .reconstruct import SHARP_RATIO_THRESHOLD
 from .search import Candidate, SearchParams
 from .straighten import BoundaryParams, boundary_jaggedness, straighten_boundaries
@@ -111,7 +111,9 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
     t0 = time.perf_counter()
     on_boundary = patch_boundary_mask(topo, labels)
     strip = on_boundary[topo.face_edges].any(axis=1)
-    lines = [c for c in crest_lines(topo, curv, faces=~strip, kinds=p.features.kinds) if len(c.vertices) >= 2]
+    lines = []
+    if p.features.kinds:  # empty: the crest-line stage is off
+        lines = [c for c in crest_lines(topo, curv, faces=~strip, kinds=p.features.kinds) if len(c.vertices) >= 2]
     valid = _mesh_edge_paths(topo, [c.vertices for c in lines])
     n_invalid = int((~valid).sum())
     lines = [c for c, ok in zip(lines, valid) if ok]
@@ -122,9 +124,11 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
     targets[topo.edges[on_boundary].ravel()] = True
     kabs = np.maximum(np.abs(curv.k_max), np.abs(curv.k_min))
     e = p.extension
-    exts = extend_endpoints(topo, [c.vertices for c in kept], kabs, targets, lam=e.lam,
-                            max_length=e.max_length * diag, tangent_length=e.tangent_length * diag,
-                            normals=curv.normals)
+    exts = []
+    if e.max_length > 0:  # 0: the extension stage is off
+        exts = extend_endpoints(topo, [c.vertices for c in kept], kabs, targets, lam=e.lam,
+                                max_length=e.max_length * diag, tangent_length=e.tangent_length * diag,
+                                normals=curv.normals)
     by_end = {(x.curve, x.end): x for x in exts if x.joined}
     chains = []
     for i, c in enumerate(kept):
@@ -190,14 +194,22 @@ def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
 
 
 def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
-    """The whole SWFG result for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels)."""
+    """The whole SWFG result for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels);
+    its stats hold :func:`wireframe_curves`'s and what each patch step did (``n_patches_vsa``,
+    ``n_patches_after_merge``, ``n_patches_after_alpha``, ``n_faces_relabelled``:
+    :func:`swfg.patches.postprocess`; ``n_faces_smoothed`` by Alg. 1)."""
     t0 = time.perf_counter()
-    raw, labels = patches(topo, n, p.vsa, p.patches, warm_start, p.seed)
+    steps = {}  # what each patch step did (swfg.patches.postprocess), for the ablation
+    raw, labels = patches(topo, n, p.vsa, p.patches, warm_start, p.seed, steps)
     t1 = time.perf_counter()
-    labels = smooth_boundaries(topo, labels, keep_angle_deg=p.sharp_angle_deg if p.patches.smooth_keeps_sharp else None)
+    steps["n_faces_smoothed"] = 0
+    if p.patches.smooth:
+        before = labels
+        labels = smooth_boundaries(topo, labels, keep_angle_deg=p.sharp_angle_deg if p.patches.smooth_keeps_sharp else None)
+        steps["n_faces_smoothed"] = moved_faces(before, labels)
     stages = {"vsa_s": t1 - t0, "smooth_s": time.perf_counter() - t1}
     curves, stats = wireframe_curves(topo, curv, labels, p, stages)
-    return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats=stats, stages=stages)
+    return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats={**steps, **stats}, stages=stages)
 
 
 def search_patches(V, F, topo, p: SWFGParams, say=None):

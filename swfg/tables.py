@@ -495,11 +495,57 @@ def table2_budget(df, p):
             + RECON_NOTE)
 
 
-def write_budget(summary_csv, outputs: dict, params: dict) -> None:
-    """Write ``table2_budget`` in every format named in ``outputs`` (keys ``table2_budget_{fmt}``)."""
-    table, fmt, caption = table2_budget(read_summary(summary_csv), params)
-    paths = {f: outputs[f"table2_budget_{f}"] for f in TABLE_FORMATS if f"table2_budget_{f}" in outputs}
+def write_study_table(name: str, summary_csv, outputs: dict, params: dict) -> None:
+    """Write the table ``name`` of :data:`STUDY_TABLES`, built from a study's summary CSV, in
+    every format named in ``outputs`` (keys ``{name}_{fmt}``)."""
+    table, fmt, caption = STUDY_TABLES[name](read_summary(summary_csv), params)
+    paths = {f: outputs[f"{name}_{f}"] for f in TABLE_FORMATS if f"{name}_{f}" in outputs}
     write_table(table, fmt, caption, data_note(params["meshsets"]), paths)
+
+
+# --------------------------------------------------------------------------------------------
+# the ablation of SWFG's steps (from results/ablation/summary.csv; swfg.ablation)
+
+
+def ablation_table(df, p):
+    """Per ablation row (full method, each step switched off, compared methods) the medians over
+    the models and the change against the full method, then every (model, row) point: H, RMS,
+    sharp F1, the wireframe's size, boundary jaggedness and every step's counts
+    (:mod:`swfg.ablation`)."""
+    from . import ablation
+
+    tau = min(float(t) for t in p.get("taus") or [0.01])
+    pts = ablation.points(df, p)
+    med = ablation.medians(pts, p)
+    pts = pts.sort_values("Model", kind="stable")  # the rows of one model together, in row order
+    out = pd.concat([med, pts], ignore_index=True)
+    lead = ["Variant", "Model", "models", "Status", "Reason"]
+    out = out[lead + [c for c in out.columns if c not in lead]]
+    fmt = {c: f for c, _, f, _ in ablation.columns(tau)}
+    fmt.update({c: "{:+.1f}" if how == "ratio" else "{:+.3f}" for c, _, how in ablation.changes(tau)})
+    full = p["rows"][0]["label"]
+    return (out, fmt, f"Ablation of SWFG's steps: each row switches one step off through its "
+            f"parameters (swfg.harness.config.ABLATION_STEPS) and is extracted and evaluated "
+            f"exactly as Table 2 (same reconstruction rule, sampling and seeds); the compared "
+            f"methods are their own Table 2 runs. First one row per variant: medians over the "
+            f"models (each number over the models that have it; 'models': how many have an H), "
+            f"ΔH % and Δlength % the median over models of 100 (x / x_full - 1) against "
+            f"'{full}' on the same model, ΔF1 the median of F1 - F1_full; then every model. "
+            f"H, RMS: distances of the reconstruction (diagonal = 1); sharp F1@{tau:g}: the sharp "
+            f"curves against the CAD model's sharp B-rep curves at τ = {tau:g} (N.A. without "
+            f"CAD ground truth); curves, length (diagonal = 1), patches (after smoothing), "
+            f"jaggedness (median over non-sharp boundary curves of length / length after "
+            f"Laplacian smoothing; 1 = straight), n (VSA proxies: chosen by the search or "
+            f"fixed); the final curves per stage that made them (boundary / crest / "
+            f"extension), the crest lines traced and cut (not mesh-edge paths, β filter), "
+            f"extensions joined and cut (length cap), chains cut as near-duplicates in the "
+            f"merge, the patch count after VSA, the coplanar merge and the alpha separation, "
+            f"the faces moved by Eq. 3 relabelling and by Alg. 1 smoothing. fixed n is N.A. "
+            f"on models without a paper Table 1 count. " + RECON_NOTE)
+
+
+STUDY_TABLES = {"table2_budget": table2_budget, "ablation": ablation_table}
+"""Tables built from a study's summary (``results/{study}/summary.csv``), by name."""
 
 
 def build_all(df: pd.DataFrame, params: dict) -> dict:

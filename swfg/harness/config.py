@@ -105,7 +105,8 @@ def check_methods(config: dict) -> None:
         method_params(config, method)
     for study in variants(config, None).values():
         for v in study.values():
-            method_params(config, v.method, None, v.overrides)
+            for model in v.per_model or [None]:
+                method_params(config, v.method, model, v.overrides_on(model))
 
 
 # --------------------------------------------------------------------------------------------
@@ -125,6 +126,8 @@ class Variant:
     overrides : method parameters set over the resolved ones (:func:`method_params`)
     models : the models it runs on (None: every model of the run)
     keys : extra columns of its rows in the study's summary (e.g. the swept parameter, value)
+    per_model : ``{model: overrides}`` set over ``overrides`` on that model (e.g. the paper's
+        Table 1 patch count of each stand-in)
     """
 
     study: str
@@ -133,6 +136,17 @@ class Variant:
     overrides: dict = field(default_factory=dict, hash=False, compare=False)
     models: tuple | None = None
     keys: dict = field(default_factory=dict, hash=False, compare=False)
+    per_model: dict = field(default_factory=dict, hash=False, compare=False)
+
+    def overrides_on(self, model) -> dict:
+        """The overrides of this variant on ``model`` (``per_model``'s over ``overrides``)."""
+        return _merge(params.nest(self.overrides), params.nest(self.per_model.get(model) or {}))
+
+
+def enabled(section: dict, default: bool) -> bool:
+    """``section["enabled"]`` (a config section such as ``sweeps``), ``default`` when absent; the
+    strings "true"/"false" count as booleans (``--config`` passes nested values as strings)."""
+    return str((section or {}).get("enabled", default)).lower() != "false"
 
 
 def sweep_variants(config: dict) -> list[Variant]:
@@ -140,7 +154,7 @@ def sweep_variants(config: dict) -> list[Variant]:
     values}`` entry, one variant per value, named ``{param}={value}``; none when
     ``sweeps.enabled`` is false. ``sweeps.models`` restricts them to some models."""
     sw = config.get("sweeps") or {}
-    if str(sw.get("enabled", True)).lower() == "false":  # --config passes nested values as strings
+    if not enabled(sw, True):
         return []
     models = tuple(sw["models"]) if sw.get("models") else None
     out = []
@@ -155,10 +169,109 @@ def sweep_variants(config: dict) -> list[Variant]:
     return out
 
 
-STUDIES = {"sweeps": sweep_variants}
-"""Study name → function ``config -> [Variant]``. A new study of method variants (e.g. an
-ablation of SWFG's steps) is one function here; its extraction, evaluation and summary rules
-come from workflow/rules/variants.smk."""
+ABLATION_STEPS = {
+    "no_merge": ("no coplanar merge (§3.3.1 a)", {"patches.merge_angle_deg": None}),
+    "no_alpha": ("no alpha separation (§3.3.1 b)", {"patches.alpha": None}),
+    "no_relabel": ("no boundary relabelling (Eq. 3)", {"patches.relabel": False}),
+    "no_smoothing": ("no Alg. 1 smoothing (§3.3.4)", {"patches.smooth": False}),
+    "no_crest": ("no crest lines (§3.3.2-3)", {"features.kinds": []}),
+    "no_extension": ("no extension (Eq. 12-14)", {"extension.max_length": 0}),
+    "fixed_n": ("fixed n = paper Table 1 (no search)", {}),
+}
+"""The ablation study's variants of SWFG: name → (label, the overrides that switch one step off,
+each documented where the parameter is declared). ``fixed_n`` replaces the patch-count search by
+the paper's Table 1 proxy count of the stand-in of that name (:func:`paper_patches`, set per model);
+a model without one (every non-stand-in) has no such point: N.A., with the reason
+:data:`NO_TABLE1`."""
+
+NO_TABLE1 = "no paper Table 1 patch count (not a stand-in)"
+
+
+def ablation_models(config: dict) -> dict:
+    """``{model: spec}`` the ablation runs on: ``ablation.models`` (empty: every model of the
+    run, by default the 12 stand-ins).
+
+    Raises
+    ------
+    ValueError
+        ``ablation.models`` naming a model outside the run, or ``ablation.method`` /
+        ``ablation.compare`` naming an unknown method.
+    """
+    ab = config.get("ablation") or {}
+    run = select_models(config)
+    for key in ("method", "compare"):
+        names = ab.get(key) or []
+        names = [names] if isinstance(names, str) else names
+        unknown = sorted(set(names) - set(config["methods"]))
+        if unknown:
+            raise ValueError(f"ablation.{key}: unknown method(s) {unknown}; known: {sorted(config['methods'])}")
+    wanted = ab.get("models") or list(run)
+    unknown = sorted(set(wanted) - set(run))
+    if unknown:
+        raise ValueError(f"ablation.models: {unknown} are not models of this run; known: {sorted(run)}")
+    return {m: run[m] for m in wanted}
+
+
+def ablation_variants(config: dict) -> list[Variant]:
+    """The ablation study (issue #16): ``ablation.method`` (SWFG) with each step of
+    :data:`ABLATION_STEPS` switched off, over :func:`ablation_models`; ``fixed_n`` only on the
+    models with a paper Table 1 count (none: no ``fixed_n`` variant)."""
+    ab = config.get("ablation") or {}
+    if not ab.get("method"):
+        return []
+    models = ablation_models(config)
+    out = []
+    for name, (label, overrides) in ABLATION_STEPS.items():
+        keys = {"step": label}
+        if name == "fixed_n":
+            n = {m: paper_patches(m, spec) for m, spec in models.items()}
+            n = {m: {"n_patches": int(k)} for m, k in n.items() if k is not None}
+            if n:
+                out.append(Variant("ablation", ab["method"], name, {}, tuple(n), keys, n))
+            continue
+        out.append(Variant("ablation", ab["method"], name, overrides, tuple(models), keys))
+    return out
+
+
+def ablation_rows(config: dict, models=None) -> list[dict]:
+    """The rows of the ablation table and figure (:mod:`swfg.ablation`), in order: the full
+    ``ablation.method``, each variant of :data:`ABLATION_STEPS`, each ``ablation.compare``
+    method; each ``{"method", "variant", "label", "same": [models where the variant resolves
+    to the method's own run, whose numbers it shows], "skipped": {model: reason}}``.
+    ``models``: the run's (None: :func:`select_models`)."""
+    ab = config.get("ablation") or {}
+    labels = {m: config["methods"][m].get("label", m) for m in config["methods"]}
+    method, *compare = study_methods(config, "ablation")
+    found = variants(config, list(models if models is not None else select_models(config)))
+    found = found.get("ablation", {})
+    wanted = list(ablation_models(config))
+    rows = [{"method": method, "variant": DEFAULT, "label": f"{labels[method]} (full)",
+             "same": [], "skipped": {}}]
+    for name, (label, _) in ABLATION_STEPS.items():
+        v = found.get((method, name))
+        ran = list(v.models) if v is not None else []
+        rows.append({"method": method, "variant": name, "label": label,
+                     "same": [m for m in ran if is_default(config, v, m)],
+                     "skipped": {m: NO_TABLE1 for m in wanted if m not in ran}})
+    rows += [{"method": m, "variant": DEFAULT, "label": labels[m], "same": [], "skipped": {}}
+             for m in compare]
+    return rows
+
+
+STUDIES = {"sweeps": sweep_variants, "ablation": ablation_variants}
+"""Study name → function ``config -> [Variant]``. A new study of method variants is one
+function here; its extraction, evaluation and summary rules come from
+workflow/rules/variants.smk."""
+
+
+def study_methods(config: dict, study: str) -> list:
+    """The methods whose own runs a study's summary lists (as variant ``default``): every
+    method for the sweeps; for the ablation ``ablation.method`` and ``ablation.compare``."""
+    if study == "ablation":
+        ab = config.get("ablation") or {}
+        compare = ab.get("compare") or []
+        return [ab["method"], *([compare] if isinstance(compare, str) else compare)]
+    return list(config["methods"])
 
 
 def variants(config: dict, models=None) -> dict:
@@ -197,7 +310,7 @@ DEFAULT = "default"
 def is_default(config: dict, v: Variant, model: str) -> bool:
     """True when the variant's resolved parameters equal the method's own for ``model``: its
     results are then the Table 2 job's, which is not run twice."""
-    return method_params(config, v.method, model, v.overrides) == method_params(config, v.method, model)
+    return method_params(config, v.method, model, v.overrides_on(model)) == method_params(config, v.method, model)
 
 
 def evaluate_params(config: dict) -> dict:

@@ -213,10 +213,19 @@ def figure_ratedistortion(job: dict) -> None:
                           p.get("labels"), max(p.get("taus") or [0.02]))
 
 
-def table_budget(job: dict) -> None:
-    from ..tables import write_budget
+def study_table(job: dict) -> None:
+    """A table of a study's summary (``params.table``: a name of
+    :data:`swfg.tables.STUDY_TABLES`), in every format the rule declares."""
+    from ..tables import write_study_table
 
-    write_budget(job["input"]["summary"], job["output"], job["params"])
+    write_study_table(job["params"]["table"], job["input"]["summary"], job["output"], job["params"])
+
+
+def figure_ablation(job: dict) -> None:
+    from ..figures import ablation_figure
+    from ..tables import read_summary
+
+    ablation_figure(read_summary(job["input"]["summary"]), job["output"]["png"], job["params"])
 
 
 def view(job: dict) -> None:
@@ -271,5 +280,6 @@ JOBS = {
     "view": Job(view, timeout="figures", upstream=("record_mesh", "record_extract")),
     "views_index": Job(views_index, isolated=False),
     "figure_ratedistortion": Job(figure_ratedistortion, timeout="figures", upstream=("record_mesh",)),
-    "table_budget": Job(table_budget, isolated=False),
+    "study_table": Job(study_table, isolated=False),
+    "figure_ablation": Job(figure_ablation, isolated=False),
 }

@@ -32,7 +32,7 @@ def extract_params(w):
 
 def point_params(v, model):
     """:func:`extract_params` of the :class:`swfg.harness.config.Variant` ``v`` on ``model``."""
-    return method_spec(v.method, model, v.overrides)
+    return method_spec(v.method, model, v.overrides_on(model))
 
 
 def method_spec(method, model, overrides=None):
@@ -48,10 +48,10 @@ def runtime(job):
     return int(config["timeouts"][job] // 60 + 1)
 
 
-def table_outputs(flag=True):
-    """``{table_fmt: path}`` of every table; the HTML versions flagged for the report."""
+def table_outputs(flag=True, names=TABLES):
+    """``{table_fmt: path}`` of every table in ``names``; the HTML versions flagged for the report."""
     out = {}
-    for name in TABLES:
+    for name in names:
         for fmt in TABLE_FORMATS:
             path = f"results/tables/{name}.{fmt}"
             if flag and fmt == "html":
@@ -112,7 +112,7 @@ def study_points(study, models=None):
 def _study_points(study, models):
     pts = []
     for model in models:
-        for method in METHODS:
+        for method in cfg.study_methods(config, study):
             own = {"metrics": expand(rules.evaluate.output.metrics, method=method, model=model)[0],
                    "record": expand(rules.extract.output.record, method=method, model=model)[0]}
             mine = {"study": study, "method": method, "variant": cfg.DEFAULT, "model": model,

@@ -62,7 +62,8 @@ rule table_budget:
             for fmt in TABLE_FORMATS
         },
     params:
-        job="table_budget",
+        job="study_table",
+        table="table2_budget",
         methods=METHODS,
         labels=LABELS,
         meshsets=config["meshsets"],
