@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= all
 
-.PHONY: reproduce test test-browser test-slurm bench bench-cgal lint clean
+.PHONY: reproduce ablation test test-browser test-slurm bench bench-cgal lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,12 @@ $(STAMP): pyproject.toml | $(BIN)/python
 reproduce: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES) --profile workflow/profiles/default
 	$(BIN)/snakemake --cores 1 --profile workflow/profiles/default --report results/report.html
+
+# The ablation of SWFG's steps (issue #16; config `ablation:`), with its own report page. Not in
+# `make reproduce` unless `ablation: {enabled: true}`: it runs SWFG seven more times per model.
+ablation: $(STAMP)
+	$(BIN)/snakemake --cores $(CORES) --profile workflow/profiles/default ablation
+	$(BIN)/snakemake --cores 1 --profile workflow/profiles/default --report results/report_ablation.html ablation
 
 # pytest exits 5 when it collects nothing; that must fail CI, and it does (any non-zero fails make).
 test: $(STAMP)

@@ -295,7 +295,12 @@ def ablation_figure(df, out, p):
                 ax.text(base, yy, "  N.A.", va="center", fontsize=7)
             lo_hi += list(v) + ([m] if np.isfinite(m) else [])
         if how == "ratio":
+            import matplotlib.ticker as mticker
+
             ax.set_xscale("log")
+            ax.xaxis.set_major_locator(mticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            ax.xaxis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
+            ax.xaxis.set_minor_formatter(mticker.NullFormatter())
             ax.axvline(1.0, color="0.3", lw=0.8)
             if lo_hi:
                 lim = max(1.25, float(np.nanmax(np.maximum(lo_hi, 1.0 / np.clip(lo_hi, 1e-9, None)))) * 1.15)

@@ -384,7 +384,7 @@ def fmt_is_float(column: str) -> bool:
     """Columns that hold measurements (never shown as integers even when whole)."""
     return any(k in column for k in ("Hausdorff", "RMS", "time", "CPU", "memory", "ratio",
                                      "P@", "R@", "F1@", "Chamfer", "length", "pinned", " H",
-                                     "Budget"))
+                                     "Budget", "jaggedness", "Δ"))
 
 
 def write_table(df: pd.DataFrame, fmt: dict, caption: str, note: str, paths: dict) -> None:
@@ -521,6 +521,7 @@ def ablation_table(df, p):
     out = pd.concat([med, pts], ignore_index=True)
     lead = ["Variant", "Model", "models", "Status", "Reason"]
     out = out[lead + [c for c in out.columns if c not in lead]]
+    out[lead[2:]] = out[lead[2:]].astype(object).where(out[lead[2:]].notna(), "")  # not numbers: no N.A.
     fmt = {c: f for c, _, f, _ in ablation.columns(tau)}
     fmt.update({c: "{:+.1f}" if how == "ratio" else "{:+.3f}" for c, _, how in ablation.changes(tau)})
     full = p["rows"][0]["label"]

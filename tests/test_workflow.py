@@ -409,3 +409,82 @@ def test_sweeps_disabled_restore_the_plain_dag(tmp_path):
     on = snakemake(_plan_dir(tmp_path / "on"), "-n", "--cores", "2")
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest"):  # one job per method and model
         assert re.search(rf"{rule}\s+1\b", on), on[-3000:]
+
+
+# --------------------------------------------------------------------------------------------
+# the ablation of SWFG's steps (issue #16)
+
+TOY_ABLATION = """
+from swfg.pipeline import SWFGParams, extract as swfg_extract
+
+
+def extract(V, F, params: SWFGParams, topo, say=None):
+    # SWFG, except that it refuses the cylinder (> 1000 triangles) without Alg. 1 smoothing
+    if not params.patches.smooth and len(F) > 1000:
+        raise ValueError("toy refuses to run without Alg. 1")
+    return swfg_extract(V, F, params, topo, say)
+"""
+
+
+@pytest.fixture(scope="module")
+def ablation_dir(tmp_path_factory):
+    work = tmp_path_factory.mktemp("ablation")
+    meshes = work / "meshes"
+    meshes.mkdir()
+    _write_obj(meshes / "box.obj", *_box(4))
+    _write_obj(meshes / "cyl.obj", *_cylinder())
+    (work / "toyablation.py").write_text(TOY_ABLATION)
+    cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}],
+           "fixed_patches": {"box": 12, "cyl": 6},  # no search: seconds per point
+           "methods": {"toy": {"entry": "toyablation:extract", "label": "Toy SWFG", "patches": True}},
+           "ablation": {"method": "toy"}, "timeouts": {"extract": 120, "evaluate": 120}}
+    (work / "config.yaml").write_text(json.dumps(cfg))
+    env = {"PYTHONPATH": str(work)}
+    log = snakemake(work, "--cores", "2", "ablation", timeout=600, env=env)
+    return work, env, log
+
+
+def test_ablation_target_builds_table_and_figure_with_failures_isolated(ablation_dir):
+    work, env, log = ablation_dir
+    res = work / "results"
+    t = pd.read_csv(res / "tables" / "ablation.csv", comment="#", keep_default_na=False)
+    t = t.set_index(["Variant", "Model"])
+    # the failing point: N.A. with its reason; the same variant on the box and every other
+    # variant on the cylinder have numbers
+    bad = t.loc[("no Alg. 1 smoothing (§3.3.4)", "cyl")]
+    assert bad["Status"] == "failed" and "toy refuses to run without Alg. 1" in bad["Reason"]
+    assert bad["H"] == "N.A."
+    assert t.loc[("no Alg. 1 smoothing (§3.3.4)", "box"), "Status"] == "ok"
+    for variant in ("Toy SWFG (full)", "no coplanar merge (§3.3.1 a)", "no crest lines (§3.3.2-3)",
+                    "no extension (Eq. 12-14)", "SWFG+"):
+        assert t.loc[(variant, "cyl"), "H"] != "N.A.", variant
+    # no stand-in: no Table 1 count, fixed n is N.A. with the reason
+    from swfg.harness.config import NO_TABLE1
+
+    assert t.loc[("fixed n = paper Table 1 (no search)", "box"), "Reason"] == NO_TABLE1
+    assert not (res / "ablation" / "toy" / "fixed_n").exists()
+    # 12 proxies on the box's 6 sides: the merge joins them, without it they stay apart
+    assert float(t.loc[("Toy SWFG (full)", "box"), "patches"]) == 6
+    nm = t.loc[("no coplanar merge (§3.3.1 a)", "box")]
+    assert float(nm["patches"]) > 6 and nm["after merge"] == nm["VSA patches"]
+    med = t.xs("median", level="Model")
+    assert med.loc["no Alg. 1 smoothing (§3.3.4)", "models"] == "1/2"
+    # the variant's own wireframe: its provenance says the step is off
+    wire = json.loads((res / "ablation" / "toy" / "no_crest" / "cyl.wire.json").read_text())
+    assert not any(c.get("stage") == "crest" for c in wire["curves"]) and wire["stats"]["n_crest_lines"] == 0
+    assert (res / "figures" / "ablation.png").stat().st_size > 20_000
+    # only the ablation's methods ran: no dihedral or crest-line job for it
+    assert not (res / "metrics" / "dihedral").exists()
+    # in its report, with the captions
+    snakemake(work, "--cores", "1", "--report", "results/report_ablation.html", "ablation", env=env)
+    html = (res / "report_ablation.html").read_text(errors="replace")
+    assert "ablation.html" in html and "ablation.png" in html
+
+
+def test_ablation_is_in_the_default_target_only_when_enabled(tmp_path):
+    off = snakemake(_plan_dir(tmp_path), "-n", "--cores", "2")
+    assert "rule table_ablation:" not in off and "rule ablation_swfg:" not in off
+    (tmp_path / "on").mkdir()
+    on = snakemake(_plan_dir(tmp_path / "on", {"ablation": {"enabled": True}}), "-n", "--cores", "2")
+    for rule in ("ablation_swfg", "table_ablation", "figure_ablation"):
+        assert re.search(rf"{rule}\s+1\b", on), on[-3000:]
