@@ -70,5 +70,14 @@ timeouts: {}
 sweeps:
   enabled: true
 
+# Ablation of SWFG's steps (swfg.harness.config.ABLATION_STEPS: no coplanar merge, no alpha
+# separation, no Eq. 3 relabelling, no Alg. 1 smoothing, no crest lines, no extension, the paper's
+# Table 1 n instead of the search), beside full SWFG and swfg_plus: results/ablation/,
+# results/tables/ablation.*, results/figures/ablation.png. `snakemake ablation` (or `make
+# ablation`) builds them whatever `enabled` says; `enabled: true` also puts them in the default
+# target (make reproduce: about 7 more SWFG runs per model). `models: [gear, vase]` restricts it.
+ablation:
+  enabled: false
+
 figures:
   enabled: true

@@ -319,14 +319,19 @@ def _cylinder():
     return V, F
 
 
-@pytest.fixture(scope="module")
-def sweep_dir(tmp_path_factory):
-    work = tmp_path_factory.mktemp("sweeps")
+def _box_and_cylinder(work, module, source):
+    """``work/meshes/{box,cyl}.obj`` and the toy method ``work/{module}.py``; (work, meshes)."""
     meshes = work / "meshes"
     meshes.mkdir()
     _write_obj(meshes / "box.obj", *_box(4))
     _write_obj(meshes / "cyl.obj", *_cylinder())
-    (work / "toysweep.py").write_text(TOY_SWEEP)
+    (work / f"{module}.py").write_text(source)
+    return work, meshes
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    work, meshes = _box_and_cylinder(tmp_path_factory.mktemp("sweeps"), "toysweep", TOY_SWEEP)
     cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}],
            "fixed_patches": {"box": 6, "cyl": 6},
            "methods": {"swfg": {"sweep": {"param": "n_patches", "values": [4, 8]}},
@@ -428,12 +433,7 @@ def extract(V, F, params: SWFGParams, topo, say=None):
 
 @pytest.fixture(scope="module")
 def ablation_dir(tmp_path_factory):
-    work = tmp_path_factory.mktemp("ablation")
-    meshes = work / "meshes"
-    meshes.mkdir()
-    _write_obj(meshes / "box.obj", *_box(4))
-    _write_obj(meshes / "cyl.obj", *_cylinder())
-    (work / "toyablation.py").write_text(TOY_ABLATION)
+    work, meshes = _box_and_cylinder(tmp_path_factory.mktemp("ablation"), "toyablation", TOY_ABLATION)
     cfg = {"meshsets": [{"type": "folder", "path": str(meshes)}],
            "fixed_patches": {"box": 12, "cyl": 6},  # no search: seconds per point
            "methods": {"toy": {"entry": "toyablation:extract", "label": "Toy SWFG", "patches": True}},
