@@ -414,6 +414,7 @@ def test_sweeps_disabled_restore_the_plain_dag(tmp_path):
     on = snakemake(_plan_dir(tmp_path / "on"), "-n", "--cores", "2")
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest"):  # one job per method and model
         assert re.search(rf"{rule}\s+1\b", on), on[-3000:]
+    assert "rule ablation_swfg:" not in on and "rule table_ablation:" not in on  # `snakemake ablation` only
 
 
 # --------------------------------------------------------------------------------------------
@@ -481,10 +482,8 @@ def test_ablation_target_builds_table_and_figure_with_failures_isolated(ablation
     assert "ablation.html" in html and "ablation.png" in html
 
 
-def test_ablation_is_in_the_default_target_only_when_enabled(tmp_path):
-    off = snakemake(_plan_dir(tmp_path), "-n", "--cores", "2")
-    assert "rule table_ablation:" not in off and "rule ablation_swfg:" not in off
-    (tmp_path / "on").mkdir()
-    on = snakemake(_plan_dir(tmp_path / "on", {"ablation": {"enabled": True}}), "-n", "--cores", "2")
+def test_ablation_is_in_the_default_target_when_enabled(tmp_path):
+    # (off by default: test_sweeps_disabled_restore_the_plain_dag)
+    on = snakemake(_plan_dir(tmp_path, {"ablation": {"enabled": True}}), "-n", "--cores", "2")
     for rule in ("ablation_swfg", "table_ablation", "figure_ablation"):
         assert re.search(rf"{rule}\s+1\b", on), on[-3000:]

@@ -239,7 +239,6 @@ def ablation_rows(config: dict, models=None) -> list[dict]:
     method; each ``{"method", "variant", "label", "same": [models where the variant resolves
     to the method's own run, whose numbers it shows], "skipped": {model: reason}}``.
     ``models``: the run's (None: :func:`select_models`)."""
-    ab = config.get("ablation") or {}
     labels = {m: config["methods"][m].get("label", m) for m in config["methods"]}
     method, *compare = study_methods(config, "ablation")
     found = variants(config, list(models if models is not None else select_models(config)))
