@@ -297,14 +297,16 @@ def ablation_figure(df, out, p):
         if how == "ratio":
             import matplotlib.ticker as mticker
 
+            lim = 1.25
+            if lo_hi:
+                lim = max(lim, float(np.nanmax(np.maximum(lo_hi, 1.0 / np.clip(lo_hi, 1e-9, None)))) * 1.15)
             ax.set_xscale("log")
-            ax.xaxis.set_major_locator(mticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+            ax.set_xlim(1.0 / lim, lim)
+            subs = (1.0, 2.0, 5.0) if lim > 3 else (1.0, 1.2, 1.5, 2.0, 3.0, 5.0, 7.0)  # ticks inside a narrow range too
+            ax.xaxis.set_major_locator(mticker.LogLocator(base=10, subs=subs))
             ax.xaxis.set_major_formatter(mticker.FuncFormatter(lambda v, _: f"{v:g}"))
             ax.xaxis.set_minor_formatter(mticker.NullFormatter())
             ax.axvline(1.0, color="0.3", lw=0.8)
-            if lo_hi:
-                lim = max(1.25, float(np.nanmax(np.maximum(lo_hi, 1.0 / np.clip(lo_hi, 1e-9, None)))) * 1.15)
-                ax.set_xlim(1.0 / lim, lim)
             name = col.replace(" %", "").replace("Δ", "")
             ax.set_xlabel(f"{name} / {name} of {full}  (log; 1 = unchanged)")
         else:
