@@ -14,7 +14,7 @@ if "ablation" in VARIANTS:
     # the models, the ground-truth thresholds
     ABLATION_PARAMS = {
         "rows": cfg.ablation_rows(config, list(MODELS)),
-        "models": list(cfg.ablation_models(config)),
+        "models": STUDY_MODELS["ablation"],
         "taus": SETTINGS["metrics"]["gt_taus"],
         "meshsets": config["meshsets"],
     }

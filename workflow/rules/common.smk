@@ -18,6 +18,8 @@ JOB_SCRIPT = "../scripts/job.py"
 # {study: {(method, name): Variant}}: methods run with overridden parameters (variants.smk)
 VARIANTS = cfg.variants(config, list(MODELS))
 STUDIES = list(VARIANTS)
+# the models a study's summary covers, where not every model of the run
+STUDY_MODELS = {"ablation": list(cfg.ablation_models(config))} if "ablation" in VARIANTS else {}
 
 
 def alternation(names):
@@ -105,7 +107,7 @@ def variant_groups():
 def study_points(study, models=None):
     """Every (method, variant, model) point of a study, the methods' own runs included: dicts of
     the summary's key columns plus the ``metrics`` and ``record`` paths holding its results."""
-    return _study_points(study, tuple(models or MODELS))
+    return _study_points(study, tuple(models or STUDY_MODELS.get(study, MODELS)))
 
 
 @functools.lru_cache(maxsize=None)  # input functions ask once per job; parameters resolve once
