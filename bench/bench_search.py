@@ -8,15 +8,51 @@ tables).
 
 Times are wall (the bars) and CPU of this process (steadier on a shared machine; the load
 average is recorded beside each model). One process for all models, numba kernels warmed first.
+
+Memory (issue 14 item 3): peak RSS of one SWFG extraction job with the search at ≥ 60k triangles
+(the stand-ins of that size), measured as the workflow's extract job runs it — a fresh interpreter
+reading the mesh PLY, :func:`swfg.methods.run`, :func:`swfg.methods.write_outputs` — by the
+child's own ``VmHWM`` (``ru_maxrss`` of a child carries over its parent's peak across fork +
+exec), with the RSS right after the imports and which heavy libraries the job loaded.
 """
 from __future__ import annotations
 
 import os
 
-from .common import warm_numba_cache
-from .search_compare import measure, standin_meshes
+from .common import in_subprocess, warm_numba_cache
+from .search_compare import CACHE, measure, standin_meshes
 
 FIXED_FACTOR = 2.5
+RSS_BAR_MB = 250.0
+RSS_MIN_FACES = 60_000
+HEAVY = ("numba", "scipy", "pymeshlab", "trimesh", "networkx", "pypardiso", "igl", "fast_simplification",
+         "matplotlib", "gmsh")
+
+#: one extract job in a fresh interpreter: mesh PLY in, outputs written, peak RSS (VmHWM) out
+JOB = """
+import json, sys, tempfile
+
+def hwm():
+    with open("/proc/self/status") as f:
+        return next(int(l.split()[1]) for l in f if l.startswith("VmHWM")) / 1024
+
+from swfg import methods
+from swfg.mesh import load_mesh
+imports = hwm()
+V, F, _ = load_mesh({ply!r}, repair=False)
+ext = methods.run("swfg.pipeline:extract", V, F, {{}}, method="swfg")
+d = tempfile.mkdtemp()
+methods.write_outputs(ext, V, d + "/w.json", d + "/w.obj", d + "/p.npz")
+t = ext.wireframe.timing["measured"]
+print(json.dumps({{"n_faces": len(F), "peak_rss_mb": round(hwm(), 1), "rss_after_imports_mb": round(imports, 1),
+                  "wall_s": round(t["wall_s"], 3), "cpu_s": round(t["cpu_s"], 3), "n_chosen": int(ext.n_proxies),
+                  "loaded": [m for m in {heavy!r} if m in sys.modules]}}))
+"""
+
+
+def job_memory(ply) -> dict:
+    """Peak RSS of one SWFG extraction job (search included) on the mesh PLY ``ply``."""
+    return in_subprocess(JOB.format(ply=str(ply), heavy=HEAVY))
 
 
 def run() -> dict:
@@ -37,4 +73,13 @@ def run() -> dict:
         print(f"  {name:10s} {r['n_faces']:6d} faces: search {r['search_wall_s']:6.2f} s wall "
               f"({r['search_cpu_s']:.2f} CPU), paper {paper}, fixed n={r['n_chosen']} {r['fixed_wall_s']:.2f} s "
               f"({r['fixed_cpu_s']:.2f} CPU), H {r['H']:.5f}, load {r['load_avg_1min']}", flush=True)
-    return {"models": models, "checks": checks, "bars": {"paper_table3": "SWFG column", "fixed_factor": FIXED_FACTOR}}
+    memory = []
+    for r in models:
+        if r["n_faces"] >= RSS_MIN_FACES:
+            memory.append({"name": r["name"], **job_memory(CACHE / f"{r['name']}.ply")})
+            checks[f"{r['name']}_job_peak_rss_mb<={RSS_BAR_MB:.0f}"] = memory[-1]["peak_rss_mb"] <= RSS_BAR_MB
+            print(f"  {r['name']:10s} extract job: peak RSS {memory[-1]['peak_rss_mb']:.0f} MB "
+                  f"({memory[-1]['rss_after_imports_mb']:.0f} MB after imports), loaded {memory[-1]['loaded']}",
+                  flush=True)
+    return {"models": models, "memory": memory, "checks": checks,
+            "bars": {"paper_table3": "SWFG column", "fixed_factor": FIXED_FACTOR, "job_peak_rss_mb": RSS_BAR_MB}}

@@ -122,17 +122,49 @@ def read_json(path: str | os.PathLike):
         return json.load(fh)
 
 
+def _ply_header(n_vertices: int, n_faces: int) -> str:
+    return (f"ply\nformat binary_little_endian 1.0\nelement vertex {n_vertices}\n"
+            "property double x\nproperty double y\nproperty double z\n"
+            f"element face {n_faces}\nproperty list uchar int vertex_indices\nend_header\n")
+
+
 def ply_bytes(V: np.ndarray, F: np.ndarray) -> bytes:
     """Binary little-endian PLY with float64 coordinates (trimesh's exporter writes float32, which
     would change the mesh, and so its hash, on every write/read round trip)."""
     V = np.ascontiguousarray(V, dtype="<f8")
     F = np.asarray(F, dtype="<i4")
-    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(V)}\n"
-              "property double x\nproperty double y\nproperty double z\n"
-              f"element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n")
+    header = _ply_header(len(V), len(F))
     faces = np.empty(len(F), dtype=[("n", "u1"), ("v", "<i4", (3,))])
     faces["n"], faces["v"] = 3, F
     return header.encode("ascii") + V.tobytes() + faces.tobytes()
+
+
+def read_own_ply(path: str | os.PathLike):
+    """``(V, F)`` of a PLY file exactly as :func:`ply_bytes` writes it (V float64, F int64), or
+    None for any other file (then read it with trimesh). The workflow's meshes are all written
+    so; numpy reads them in milliseconds, and an extraction job need not import trimesh."""
+    with open(path, "rb") as fh:
+        head = fh.read(512)
+        end = head.find(b"end_header\n")
+        if not head.startswith(b"ply\n") or end < 0:
+            return None
+        try:
+            lines = head[:end].decode("ascii").split("\n")
+            nv, nf = int(lines[2].split()[-1]), int(lines[6].split()[-1])
+        except (UnicodeDecodeError, ValueError, IndexError):
+            return None
+        if head[:end + 11] != _ply_header(nv, nf).encode("ascii"):
+            return None
+        fh.seek(end + 11)
+        body = fh.read()
+    faces = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
+    if len(body) != nv * 24 + nf * faces.itemsize:
+        return None  # truncated or trailing bytes: trimesh's reader names the defect
+    V = np.frombuffer(body, dtype="<f8", count=3 * nv).reshape(nv, 3).astype(np.float64)
+    rec = np.frombuffer(body, dtype=faces, count=nf, offset=nv * 24)
+    if (rec["n"] != 3).any():
+        return None
+    return V, rec["v"].astype(np.int64)
 
 
 def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> Path:

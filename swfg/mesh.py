@@ -66,7 +66,13 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
         V, F = mesh_cad(path, n_triangles).mesh
         counts = {}
     elif suffix in MESH_SUFFIXES:
-        V, F, counts = _read_trimesh(path)
+        from .io import read_own_ply
+
+        own = read_own_ply(path) if suffix == ".ply" else None
+        if own is not None:  # the workflow's own PLY: read without importing trimesh
+            V, F, counts = *own, {"polygons_triangulated": 0, "short_faces_dropped": 0}
+        else:
+            V, F, counts = _read_trimesh(path)
     else:
         raise MeshError(name, f"unsupported file type {suffix!r} "
                               f"(expected one of {', '.join(MESH_SUFFIXES + CAD_SUFFIXES)})")
@@ -435,11 +441,19 @@ def mesh_sha256(V, F) -> str:
 # cached topology
 
 
+def _unitize(X):
+    """``(unit rows, valid)`` as ``trimesh.util.unitize``: rows of norm ≤ 1e-13 are left as they
+    are (scaled by their norm) and flagged invalid."""
+    norm = np.sqrt(np.dot(X * X, [1.0] * X.shape[1]))
+    valid = norm > float(np.finfo(np.float64).resolution * 100)
+    norm[valid] **= -1
+    return X * norm.reshape((-1, 1)), valid
+
+
 class Topology:
     """Lazily computed, cached topology and geometry of a triangle mesh.
 
-    Built on trimesh where trimesh has the quantity (face normals and areas, vertex normals); edges
-    are numbered here in sorted order (trimesh's ``edges_unique`` is in first-seen order) so that
+    Face normals and areas and vertex normals follow trimesh's formulas; edges are numbered here in sorted order (trimesh's ``edges_unique`` is in first-seen order) so that
     vertex pairs map to edge ids by binary search. Every property is
     computed once on first access.
 
@@ -453,22 +467,26 @@ class Topology:
         self.V = np.asarray(V, dtype=np.float64)
         self.F = np.asarray(F, dtype=np.int64)
 
-    # --- trimesh-backed geometry
+    # --- geometry: trimesh's formulas and operation order (bit-identical, tested), in numpy so
+    # that an extraction does not import trimesh (+ networkx, ~55 MB resident)
     @cached_property
-    def trimesh(self):
-        import trimesh
-
-        return trimesh.Trimesh(self.V, self.F, process=False, validate=False)
+    def _face_cross(self) -> np.ndarray:
+        """(m, 3) cross product of each face's edges v1 - v0 and v2 - v1 (trimesh.triangles.cross)."""
+        T = self.V[self.F]
+        e = T[:, 1:, :] - T[:, :2, :]
+        return np.cross(e[:, 0], e[:, 1])
 
     @cached_property
     def face_normals(self) -> np.ndarray:
-        """(m, 3) unit face normals (right-hand rule on the face's winding)."""
-        return np.asarray(self.trimesh.face_normals)
+        """(m, 3) unit face normals (right-hand rule on the face's winding); zero for a degenerate face."""
+        unit, valid = _unitize(self._face_cross)
+        unit[~valid] = 0.0
+        return unit
 
     @cached_property
     def face_areas(self) -> np.ndarray:
         """(m,) face areas."""
-        return np.asarray(self.trimesh.area_faces)
+        return np.sqrt((self._face_cross ** 2).sum(axis=1)) / 2.0
 
     @cached_property
     def face_centroids(self) -> np.ndarray:
@@ -477,8 +495,26 @@ class Topology:
 
     @cached_property
     def vertex_normals(self) -> np.ndarray:
-        """(n, 3) unit vertex normals, face normals weighted by incident angle (trimesh)."""
-        return np.asarray(self.trimesh.vertex_normals)
+        """(n, 3) unit vertex normals, face normals weighted by incident angle
+        (``trimesh.geometry.weighted_vertex_normals``); zero at vertices without faces."""
+        F, N = self.F, self.face_normals
+        T = self.V[F]
+        u, v, w = (_unitize(T[:, j] - T[:, i])[0] for i, j in ((0, 1), (0, 2), (1, 2)))
+        angles = np.zeros((len(F), 3))
+        angles[:, 0] = np.arccos(np.clip(np.dot(u * v, [1.0] * 3), -1, 1))
+        angles[:, 1] = np.arccos(np.clip(np.dot(-u * w, [1.0] * 3), -1, 1))
+        angles[:, 2] = np.pi - angles[:, 0] - angles[:, 1]
+        angles[(angles < 1e-8).any(axis=1), :] = 0.0  # a degenerate face (trimesh's tol.merge)
+        ok = np.dot(N * N, [1.0] * 3) > 0.5  # faces with a valid normal
+        if not ok.all():
+            F, N, angles = F[ok], N[ok], angles[ok]
+        if not angles.all():
+            # thin faces: equal weights at vertices that would otherwise get none
+            weight = np.bincount(F.ravel(), weights=angles.ravel(), minlength=len(self.V))
+            angles = np.where(weight[F] > 0.0, angles, 1.0)
+        col = np.tile(np.arange(len(F)).reshape((-1, 1)), (1, 3)).reshape(-1)
+        A = sp.coo_matrix((angles.ravel(), (F.reshape(-1), col)), shape=(len(self.V), len(F)))
+        return _unitize(A.dot(N))[0]
 
     # --- edges
     @cached_property

@@ -200,8 +200,9 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats=stats, stages=stages)
 
 
-def search_patches(V, F, topo, p: SWFGParams, say=None):
-    """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh.
+def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
+    """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
+    (``curv``: the mesh's curvature, reused when the mesh is its own proxy).
 
     Returns
     -------
@@ -215,12 +216,9 @@ def search_patches(V, F, topo, p: SWFGParams, say=None):
     s = p.search
     Vs, Fs, frame = search_mod.proxy_mesh(V, F, s.proxy_faces)
     ts = Topology(Vs, Fs) if frame is not None else topo
-    cs = curvature(ts)  # the features of every proxy candidate need it; computed once
-    if s.objective == "hausdorff":
-        objective = search_mod.hausdorff_objective(Vs, Fs, ts, ratio_threshold=p.ratio_threshold,
-                                                   samples_per_face=s.samples_per_face, seed=p.seed)
-    else:
-        objective = search_mod.energy_objective(ts)
+    # the features of every proxy candidate need it; computed once
+    cs = curv if curv is not None and ts is topo else curvature(ts)
+    objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     chosen, curve, _ = search_mod.search(lambda n, warm: candidate(ts, cs, p, n, warm), objective, s, ns, say)
     return chosen, curve, (Vs, Fs, ts, frame)
@@ -259,17 +257,18 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         best, curve = candidate(topo, curv, p, p.n_patches), None
         stages.update(best.stages)
     else:
-        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say)
+        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv)
         # the chosen n (and larger ones while they improve) at full resolution, warm-started from
         # the proxy's partition
         s = p.search
-        objective = (search_mod.hausdorff_objective(V, F, topo, ratio_threshold=p.ratio_threshold,
-                                                    samples_per_face=s.samples_per_face, seed=p.seed)
-                     if s.objective == "hausdorff" else search_mod.energy_objective(topo))
+        objective = search_mod.objective(V, F, topo, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
         ns = search_mod.grid(s, int(topo.face_components.max()) + 1, len(F))
-        warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo, frame)
-        best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
-                                             chosen.n, ns, warm, say)
+        if proxy_topo is topo and s.confirm == 0:  # searched on the mesh itself: nothing to redo
+            best, confirmed = chosen, []
+        else:
+            warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo, frame)
+            best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
+                                                 chosen.n, ns, warm, say)
         # the chosen extraction's own stages; everything else (proxy search, the other
         # confirmations, every objective) is the search
         stages.update(best.stages)

@@ -52,17 +52,27 @@ class SearchParams:
     objective : "hausdorff" (Fig. 6: Hausdorff distance of the reconstruction from each
         candidate's wireframe) or "energy" (the L2,1 energy of its patches)
     samples_per_face : surface samples per face for the objective's Hausdorff (modest: the
-        search compares candidates; the reported metrics use ≥ 10)
-    proxy_faces : the search runs on the mesh decimated to at most this many faces (None: on
+        search compares candidates; the reported metrics use ≥ 10). 1 (vertices + 5,000 samples
+        on a 5,000-face proxy) chose the same n as 4 on the gear, fighter, tap, roller and vase
+        stand-ins at a quarter of the objective's cost
+    quantile : the "hausdorff" objective is this quantile of the distances of both directions'
+        samples (1: their maximum, the Hausdorff distance of Fig. 6). On the proxy mesh the
+        maximum sits at decimation artefacts that no n changes — the fighter stand-in: the same
+        sample, 0.00687, at n = 31, 40, 46 and 55, while the 99th percentile fell from 0.0017 to
+        0.0012 — so its curve flattened early (the confirmation took n one or two coarse steps
+        higher on 8 of the 12 stand-ins). 0.999 (the 10th largest of 10,000 samples on a
+        5,000-face proxy) ignores a handful of such samples; before/after in the README
+ on the mesh decimated to at most this many faces (None: on
         the mesh itself); the chosen n is then extracted at full resolution. 5000 faces keep the
         CAD features of the stand-ins and HexMe parts (chosen n and final H compared in the
         README) at ~0.1 s per candidate
     confirm : full-resolution confirmation (:func:`confirm`): the proxy's choice and then every
         ``coarse``-th larger grid n are extracted and scored on the mesh itself until ``confirm``
-        of them in a row leave the choice unchanged (0: the proxy's choice is taken as it is).
-        The proxy's reconstruction error floor is higher than the mesh's, so its curve flattens
-        a few proxies early (gear stand-in: proxy n = 70, full-resolution H 0.0047 against
-        0.0023 at n = 79)
+        of them in a row leave the choice unchanged (0: the proxy's choice is extracted once and
+        taken as it is). The proxy's reconstruction error floor is higher than the mesh's, so
+        its curve can flatten a few proxies early; but every confirmation costs a full
+        extraction and two full-resolution objectives, so 1 made the search 4.5x SWFG at the
+        chosen n (median CPU over the stand-ins, README), against issue 14's 2.5x
     confirm_max : at most this many full-resolution candidates (each costs an extraction and an
         objective; on a smooth torus the objective improves by more than ``tol`` at every n, and
         the walk went on to ``n_max``)
@@ -75,9 +85,10 @@ class SearchParams:
     coarse: int = 3
     patience: int = 3
     objective: str = "hausdorff"
-    samples_per_face: float = 4.0
+    samples_per_face: float = 1.0
+    quantile: float = 0.999
     proxy_faces: int | None = 5000
-    confirm: int = 1
+    confirm: int = 0
     confirm_max: int = 3
 
     def __post_init__(self):
@@ -87,6 +98,8 @@ class SearchParams:
         check(is_number(self.tol) and self.tol >= 0, "search", "tol", self.tol, "a number >= 0")
         check(is_number(self.samples_per_face) and self.samples_per_face > 0, "search",
               "samples_per_face", self.samples_per_face, "a number > 0")
+        check(is_number(self.quantile) and 0 < self.quantile <= 1, "search", "quantile", self.quantile,
+              "in (0, 1]")
         check(self.confirm >= 0, "search", "confirm", self.confirm, ">= 0")
         check(self.confirm_max >= 1, "search", "confirm_max", self.confirm_max, ">= 1")
         check(self.proxy_faces is None or self.proxy_faces >= 100, "search", "proxy_faces",
@@ -219,20 +232,21 @@ def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start
 
     Returns
     -------
-    chosen : Candidate, curve : list of (n, value) of every n scored
+    chosen : Candidate, curve : list of (n, value) of every n scored (empty with
+    ``params.confirm == 0``: then ``n_start`` is built and nothing is scored)
     """
+    if params.confirm == 0:  # the proxy's choice as it is: one extraction, nothing scored
+        return build(n_start, warm_start), []
     ns = [n for n in ns if n > n_start][params.coarse - 1::params.coarse]
-    todo = ([n_start] + (ns if params.confirm else []))[:params.confirm_max]
+    todo = ([n_start] + ns)[:params.confirm_max]
     cands, values = [], []
     for n in todo:
         cands.append(build(n, cands[-1].raw if cands else warm_start))
         values.append(float(objective(cands[-1])))
         if say:
             say(f"search: confirm n = {n} at full resolution: {params.objective} {values[-1]:.5g}")
-        if params.confirm and settled(values, params.tol, params.confirm):
+        if settled(values, params.tol, params.confirm):
             break
-    if params.confirm == 0:
-        return cands[0], list(zip(todo[:1], values))
     return cands[choose(values, params.tol) or 0], [(c.n, v) for c, v in zip(cands, values)]
 
 
@@ -319,11 +333,22 @@ def transfer_labels(proxy_topo, labels, topo, frame=None) -> np.ndarray:
     return np.asarray(labels, dtype=np.int64)[idx]
 
 
-def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face: float, seed: int):
+def objective(V, F, topo, params: SearchParams, *, ratio_threshold: float, seed: int):
+    """The search's objective on the mesh ``(V, F)`` (the proxy mesh, or the mesh itself for a
+    confirmation): :func:`hausdorff_objective` or :func:`energy_objective` per ``params.objective``."""
+    if params.objective == "energy":
+        return energy_objective(topo)
+    return hausdorff_objective(V, F, topo, ratio_threshold=ratio_threshold, samples_per_face=params.samples_per_face,
+                               seed=seed, quantile=params.quantile)
+
+
+def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face: float, seed: int,
+                        quantile: float = 1.0):
     """Fig. 6's objective: the Hausdorff distance between the mesh ``(V, F)`` (for the search:
     the proxy mesh) and the surface reconstructed from a candidate's wireframe on it (same
-    reconstruction rule as the evaluation), inf when N.A."""
-    from .metrics import surface_distance
+    reconstruction rule as the evaluation), inf when N.A.; with ``quantile`` < 1 that quantile
+    of the sample distances instead of their maximum. Measured by :func:`hausdorff`: the
+    evaluation's samples, exact distances without MeshLab."""
     from .reconstruct import reconstruct
     from .wireframe import Wireframe
 
@@ -334,9 +359,45 @@ def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face:
             return float("inf")
         # the argument order of swfg.evaluate.evaluate: each direction's samples are seeded by
         # their position, so the swapped order measured other samples (0.0035311 vs 0.0035349)
-        return surface_distance(V, F, rec.V, rec.F, samples_per_face=samples_per_face, seed=seed)["hausdorff"]
+        return hausdorff(V, F, rec.V, rec.F, samples_per_face=samples_per_face, seed=seed, quantile=quantile)
 
     return objective
+
+
+def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: float = 1.0) -> float:
+    """Symmetric Hausdorff distance of two meshes on the samples of
+    :func:`swfg.metrics.surface_distance` (same count, same seeds), each sample's distance to
+    the other surface exact (libigl's AABB point-to-triangle query) instead of MeshLab's.
+
+    The reported metrics stay MeshLab's; this is the search's internal objective. It equals
+    ``surface_distance(...)["hausdorff"]`` up to MeshLab's floor of a few 1e-8 (tested), costs
+    about as much per sample, and keeps pymeshlab (~70 MB resident) out of an extraction.
+
+    Parameters
+    ----------
+    Va, Vb : (n, 3) float
+    Fa, Fb : (m, 3) int
+    samples_per_face : samples per direction per face of the larger mesh
+    seed : A→B uses ``seed``, B→A ``seed + 1``
+    quantile : 1 for the maximum (the Hausdorff distance), else this quantile
+        (``numpy.quantile``, linear) of both directions' distances pooled
+
+    Returns
+    -------
+    float, in the meshes' units
+    """
+    import igl
+
+    from .metrics import sample_surface
+
+    n = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
+    d = []
+    for (Vs, Fs, Vt, Ft, s) in ((Va, Fa, Vb, Fb, seed), (Vb, Fb, Va, Fa, seed + 1)):
+        P = sample_surface(Vs, Fs, n, s)
+        d.append(igl.point_mesh_squared_distance(P, np.ascontiguousarray(Vt, dtype=np.float64),
+                                                 np.ascontiguousarray(Ft, dtype=np.int64))[0])
+    d = np.sqrt(np.concatenate(d))
+    return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
 
 
 def energy_objective(topo):

@@ -121,9 +121,30 @@ def is_sharp(curve: Curve, topo, angle_deg: float = SHARP_ANGLE_DEG) -> bool:
 
 
 def classify_sharp(curves, topo, angle_deg: float = SHARP_ANGLE_DEG) -> list[Curve]:
-    """Set each curve's ``sharp`` flag in place (and return the list)."""
-    for c in curves:
-        c.sharp = is_sharp(c, topo, angle_deg)
+    """Set each curve's ``sharp`` flag in place (and return the list): :func:`is_sharp` for all
+    curves at once (one edge look-up and one sort instead of one median per curve: a search
+    candidate has hundreds of curves)."""
+    curves = list(curves)
+    if not curves:
+        return curves
+    lens = np.array([max(len(c.vertices) - 1, 0) for c in curves], dtype=np.int64)
+    owner = np.repeat(np.arange(len(curves)), lens)
+    ids = topo.edge_ids(np.concatenate([c.edges for c in curves])) if lens.sum() else np.empty(0, np.int64)
+    ok = ids >= 0
+    owner, val = owner[ok], np.abs(topo.dihedral[ids[ok]])
+    order = np.lexsort((val, owner))  # by curve, then by value
+    val = val[order]
+    count = np.bincount(owner, minlength=len(curves))
+    start = np.r_[0, np.cumsum(count)[:-1]]
+    has = count > 0
+    lo = start + (count - 1) // 2
+    hi = start + count // 2
+    med = np.zeros(len(curves))
+    # np.median's value: the middle element, or the mean of the two middle ones
+    med[has] = (val[lo[has]] + val[hi[has]]) / 2
+    sharp = has & (np.degrees(med) >= angle_deg)
+    for c, s in zip(curves, sharp):
+        c.sharp = bool(s)
     return curves
 
 

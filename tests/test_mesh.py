@@ -8,7 +8,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from swfg.mesh import MeshError, Topology, load_mesh, normalize, validate
+from swfg.io import ply_bytes, read_own_ply
+from swfg.mesh import MeshError, Topology, _read_trimesh, load_mesh, normalize, validate
 
 
 def box(subdiv=0):
@@ -181,7 +182,7 @@ def _valid_files() -> dict[str, bytes]:
     return {"bin.stl": m.export(file_type="stl"), "ascii.stl": m.export(file_type="stl_ascii").encode(),
             "m.obj": m.export(file_type="obj").encode(), "m.off": m.export(file_type="off").encode(),
             "bin.ply": m.export(file_type="ply", encoding="binary"),
-            "ascii.ply": m.export(file_type="ply", encoding="ascii")}
+            "ascii.ply": m.export(file_type="ply", encoding="ascii"), "own.ply": ply_bytes(m.vertices, m.faces)}
 
 
 VALID_FILES = _valid_files()
@@ -331,6 +332,35 @@ def test_roundtrip_ply(tmp_path):
     write_mesh(tmp_path / "b.ply", V, F)
     V2, F2, rep = load_mesh(tmp_path / "b.ply")
     assert np.array_equal(V2, V) and np.array_equal(F2, F) and rep["watertight"]  # float64 kept exactly
+
+
+def test_own_ply_is_read_as_trimesh_reads_it(tmp_path):
+    V, F = box(2)
+    V = V + 1e-3 * np.sin(np.arange(V.size)).reshape(V.shape)  # coordinates with all 64 bits
+    (tmp_path / "own.ply").write_bytes(ply_bytes(V, F))
+    got, ref = read_own_ply(tmp_path / "own.ply"), _read_trimesh(tmp_path / "own.ply")
+    assert got[0].dtype == ref[0].dtype == np.float64 and got[1].dtype == ref[1].dtype == np.int64
+    assert np.array_equal(got[0], ref[0]) and np.array_equal(got[1], ref[1]) and np.array_equal(got[1], F)
+    # any other PLY (trimesh's own float32 export, a truncated file) is left to trimesh
+    (tmp_path / "tm.ply").write_bytes(trimesh.Trimesh(V, F, process=False).export(file_type="ply"))
+    (tmp_path / "cut.ply").write_bytes(ply_bytes(V, F)[:-3])
+    assert read_own_ply(tmp_path / "tm.ply") is None and read_own_ply(tmp_path / "cut.ply") is None
+
+
+@pytest.mark.parametrize("shape", ["box", "sphere", "degenerate"])
+def test_normals_and_areas_are_trimeshs_bit_for_bit(shape):
+    if shape == "box":
+        V, F = box(2)
+    elif shape == "sphere":
+        m = trimesh.creation.icosphere(3)
+        V, F = np.asarray(m.vertices) * 1e-3 + 7.0, np.asarray(m.faces)
+    else:  # a zero-area face, a sliver and a vertex without faces
+        V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0], [5, 5, 5], [0.5, 1e-9, 0]], float)
+        F = np.array([[0, 1, 2], [0, 1, 3], [1, 3, 5], [2, 1, 3]])
+    topo, tm = Topology(V, F), trimesh.Trimesh(V, F, process=False, validate=False)
+    assert np.array_equal(topo.face_normals, tm.face_normals)
+    assert np.array_equal(topo.face_areas, tm.area_faces)
+    assert np.array_equal(topo.vertex_normals, tm.vertex_normals)
 
 
 @pytest.mark.shared

@@ -256,23 +256,27 @@ def test_search_curve_is_the_reconstruction_hausdorff_of_each_candidate(meshes):
     from swfg.pipeline import search_patches
 
     V, F = meshes("l_block")
-    params = {"search": {"n0": 4, "step": 3, "n_max": 22, "patience": 1, "tol": 0.5, "proxy_faces": 2000}}
+    params = {"search": {"n0": 4, "step": 3, "n_max": 22, "patience": 1, "tol": 0.5, "proxy_faces": 2000,
+                         "quantile": 1.0, "confirm": 1}}
     wf, labels, ext = extract_full(V, F, params)
     curve = wf.stats["search_curve"]
     assert len(curve) >= 2 and all(n in range(4, 23, 3) for n, _ in curve)
-    # the chosen full-resolution candidate's objective is exactly what evaluate() measures for
-    # the final wireframe with the search's sampling (an independent path: files-level
-    # reconstruction + MeshLab)
+    # the chosen full-resolution candidate's objective is what evaluate() measures for the final
+    # wireframe with the search's sampling (an independent path: files-level reconstruction +
+    # MeshLab, whose distances are exact to a few 1e-8; the objective's are libigl's)
     p = from_dict(SWFGParams, params)
     confirmed = dict(wf.stats["search_confirmed"])
     res = evaluate(V, F, wf, samples_per_face=p.search.samples_per_face, seed=p.seed)
-    assert res["status"] == "ok" and confirmed[ext.n_proxies] == res["hausdorff"]
+    assert res["status"] == "ok" and confirmed[ext.n_proxies] == pytest.approx(res["hausdorff"], abs=1e-7)
     # and the proxy curve is the same measure of the proxy candidate on the proxy mesh
     chosen, pcurve, (Vs, Fs, _, _) = search_patches(V, F, Topology(V, F), p)
     assert len(Fs) <= 2000 and [list(x) for x in pcurve] == curve
     res = evaluate(Vs, Fs, wfm.Wireframe(curves=chosen.curves), samples_per_face=p.search.samples_per_face,
                    seed=p.seed)
-    assert res["status"] == "ok" and dict(pcurve)[chosen.n] == res["hausdorff"]
+    assert res["status"] == "ok" and dict(pcurve)[chosen.n] == pytest.approx(res["hausdorff"], abs=1e-7)
+    # the default (confirm 0) extracts the proxy's choice once and scores nothing at full resolution
+    wf0, _, ext0 = extract_full(V, F, {"search": {k: v for k, v in params["search"].items() if k != "confirm"}})
+    assert wf0.stats["search_confirmed"] == [] and ext0.n_proxies == chosen.n
     assert wf.stats["n_patches"] == len(np.unique(labels))
     assert wf.timing["stages"]["search_s"] > 0
     assert_invariants(wf, V, F)

@@ -107,10 +107,47 @@ def test_grid_clamps_to_components_and_faces():
 
 
 @pytest.mark.parametrize("bad", [{"n0": 0}, {"tol": -1.0}, {"objective": "rms"}, {"samples_per_face": 0},
-                                 {"coarse": 0}, {"proxy_faces": 10}, {"confirm_max": 0}])
+                                 {"coarse": 0}, {"proxy_faces": 10}, {"confirm_max": 0}, {"quantile": 0},
+                                 {"quantile": 1.5}])
 def test_bad_parameters(bad):
     with pytest.raises(ValueError):
         SearchParams(**bad)
+
+
+# --------------------------------------------------------------------------------------------
+# the objective's distances
+
+
+def _meshlab_distances(P, V, F):
+    """Each point's distance to the mesh by MeshLab (its closest points, ``savesample``): an
+    engine independent of the objective's libigl."""
+    import pymeshlab
+
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=V, face_matrix=np.asarray(F, dtype=np.int32)))
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=P))
+    ms.get_hausdorff_distance(sampledmesh=1, targetmesh=0, savesample=True, samplevert=True, sampleedge=False,
+                              samplefauxedge=False, sampleface=False, samplenum=len(P),
+                              maxdist=pymeshlab.PureValue(10.0))
+    return np.linalg.norm(ms.mesh(2).vertex_matrix() - ms.mesh(3).vertex_matrix(), axis=1)
+
+
+@pytest.mark.parametrize("quantile", [1.0, 0.999, 0.9])
+def test_objective_distance_is_meshlabs_on_the_same_samples(quantile):
+    import trimesh
+
+    from swfg.metrics import sample_surface, surface_distance
+
+    tm = trimesh.creation.icosphere(subdivisions=3)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    W = V * (1 + 0.05 * np.sin(7 * V[:, :1]) * np.cos(5 * V[:, 1:2]))  # a bumpy copy, same faces
+    got = search.hausdorff(V, F, W, F, samples_per_face=2, seed=3, quantile=quantile)
+    n = 2 * len(F)
+    d = np.r_[_meshlab_distances(sample_surface(V, F, n, 3), W, F), _meshlab_distances(sample_surface(W, F, n, 4), V, F)]
+    # MeshLab's point-to-face distance is exact to a few 1e-8 (swfg.metrics.surface_distance)
+    assert got == pytest.approx(np.quantile(d, quantile), abs=1e-7)
+    if quantile == 1.0:
+        assert got == pytest.approx(surface_distance(V, F, W, F, samples_per_face=2, seed=3)["hausdorff"], abs=1e-7)
 
 
 # --------------------------------------------------------------------------------------------
@@ -157,8 +194,13 @@ def test_confirm_walks_up_while_full_resolution_improves():
     capped = SearchParams(n0=10, step=3, n_max=46, coarse=3, confirm=1, confirm_max=2)
     chosen, curve = search.confirm(build, lambda c: full[c.n], capped, 10, ns)
     assert [n for n, _ in built] == [10, 19] and chosen.n == 19  # capped at 2 candidates
-    chosen, curve = search.confirm(build, lambda c: full[c.n], SearchParams(confirm=0), 19, ns)
-    assert chosen.n == 19 and curve == [(19, 2.0)]  # no confirmation: the proxy's choice
+    built.clear()
+
+    def unscored(c):
+        raise AssertionError("confirm=0 scores nothing")
+
+    chosen, curve = search.confirm(build, unscored, SearchParams(confirm=0), 19, ns, warm_start=np.array([-1]))
+    assert built == [(19, -1)] and chosen.n == 19 and curve == []  # no confirmation: the proxy's choice
 
 
 def test_transfer_labels_follows_the_nearest_proxy_face():
