@@ -147,9 +147,11 @@ def _fit(d, starts, counts, N, basis, ridge=1e-9):
     return coef, u, v
 
 
-def _fit_blocked(V, R, N, basis, block: int = 8192):
+def _fit_blocked(V, R, N, basis, block: int = 2048):
     """:func:`_fit` over blocks of ``block`` vertices: the (pairs × monomials) temporaries then
-    stay a few MB instead of ~100 MB at 50k triangles, at no cost in speed."""
+    stay a few MB instead of ~100 MB at 50k triangles, at no cost in speed (2,048 rather than
+    8,192: 17 MB instead of 42 MB of temporaries at 62k triangles and 0.23 s instead of 0.36 s
+    CPU, the blocks staying in cache; per-vertex fits, so the same bits)."""
     counts = np.diff(R.indptr)
     out = [np.empty((len(V), len(basis))), np.empty((len(V), 3)), np.empty((len(V), 3))]
     for lo in range(0, len(V), block):
