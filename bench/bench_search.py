@@ -67,9 +67,13 @@ def run() -> dict:
         r.update(paper_s=paper, ratio_to_fixed_wall=round(r["search_wall_s"] / r["fixed_wall_s"], 2),
                  ratio_to_fixed_cpu=round(r["search_cpu_s"] / r["fixed_cpu_s"], 2))
         models.append(r)
-        if paper is not None:
-            checks[f"{name}_search_s<=paper_{paper:.2f}"] = r["search_wall_s"] <= paper
-        checks[f"{name}_search<={FIXED_FACTOR}x_fixed"] = r["search_wall_s"] <= FIXED_FACTOR * r["fixed_wall_s"]
+        # wall (the bars) and CPU: on a loaded machine the wall time is the load's, while the CPU
+        # time of this single-threaded work is what an idle machine's wall time would be
+        for clock in ("wall", "cpu"):
+            t = r[f"search_{clock}_s"]
+            if paper is not None:
+                checks[f"{name}_search_{clock}_s<=paper_{paper:.2f}"] = t <= paper
+            checks[f"{name}_search_{clock}<={FIXED_FACTOR}x_fixed"] = t <= FIXED_FACTOR * r[f"fixed_{clock}_s"]
         print(f"  {name:10s} {r['n_faces']:6d} faces: search {r['search_wall_s']:6.2f} s wall "
               f"({r['search_cpu_s']:.2f} CPU), paper {paper}, fixed n={r['n_chosen']} {r['fixed_wall_s']:.2f} s "
               f"({r['fixed_cpu_s']:.2f} CPU), H {r['H']:.5f}, load {r['load_avg_1min']}", flush=True)

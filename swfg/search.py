@@ -60,8 +60,10 @@ class SearchParams:
         maximum sits at decimation artefacts that no n changes — the fighter stand-in: the same
         sample, 0.00687, at n = 31, 40, 46 and 55, while the 99th percentile fell from 0.0017 to
         0.0012 — so its curve flattened early (the confirmation took n one or two coarse steps
-        higher on 8 of the 12 stand-ins). 0.999 (the 10th largest of 10,000 samples on a
-        5,000-face proxy) ignores a handful of such samples; before/after in the README
+        higher on 8 of the 12 stand-ins). 0.99 (the 100th largest of 10,000 samples on a
+        5,000-face proxy) ignores such samples; against the search with confirmation it gave a
+        lower final H on 8 of 15 HexMe parts (geometric mean 0.87x) and on the stand-ins
+        (0.91x), at larger n (README); 0.999 kept n closer but H 1.24x worse on the HexMe parts
  on the mesh decimated to at most this many faces (None: on
         the mesh itself); the chosen n is then extracted at full resolution. 5000 faces keep the
         CAD features of the stand-ins and HexMe parts (chosen n and final H compared in the
@@ -86,7 +88,7 @@ class SearchParams:
     patience: int = 3
     objective: str = "hausdorff"
     samples_per_face: float = 1.0
-    quantile: float = 0.999
+    quantile: float = 0.99
     proxy_faces: int | None = 5000
     confirm: int = 0
     confirm_max: int = 3

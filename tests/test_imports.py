@@ -1,4 +1,4 @@
-"""No import cycles among the project's modules (swfg/, baselines/).
+"""No import cycles among the project's modules (swfg/, baselines/); what an extraction loads.
 
 The graph is read statically from every ``import`` / ``from ... import`` statement, including the
 lazy ones inside functions (a lazy import hides a cycle from Python but not from readers), resolved
@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import ast
 from pathlib import Path
+
+import numpy as np
 
 import networkx as nx
 
@@ -116,3 +118,34 @@ def test_no_import_cycles():
     """Reports every cycle at once (not just the first)."""
     cycles = import_cycles(import_graph())
     assert not cycles, "import cycles:\n" + "\n".join(" -> ".join(c + c[:1]) for c in cycles)
+
+
+def test_an_swfg_extraction_job_loads_no_meshlab_trimesh_or_mkl(tmp_path):
+    """Issue 14 item 3: an extract job (the workflow's PLY in, the search at its defaults, outputs
+    written) runs without pymeshlab, trimesh (+ networkx) and MKL (pypardiso): ~200 MB resident
+    that it does not need. Checked in a fresh interpreter, as the job runs."""
+    import json
+    import subprocess
+    import sys
+
+    import trimesh
+
+    from swfg.io import write_mesh
+    from swfg.mesh import normalize
+
+    tm = trimesh.creation.icosphere(subdivisions=5)  # 20,480 faces: the search decimates it
+    V = np.asarray(tm.vertices) * [1.0, 0.7, 0.4]
+    write_mesh(tmp_path / "m.ply", normalize(V)[0], np.asarray(tm.faces))
+    code = (
+        "import json, sys\n"
+        "from swfg import methods\n"
+        "from swfg.mesh import load_mesh\n"
+        f"V, F, _ = load_mesh({str(tmp_path / 'm.ply')!r}, repair=False)\n"
+        "ext = methods.run('swfg.pipeline:extract', V, F, {}, method='swfg')\n"
+        f"methods.write_outputs(ext, V, {str(tmp_path / 'w.json')!r}, {str(tmp_path / 'w.obj')!r}, "
+        f"{str(tmp_path / 'p.npz')!r})\n"
+        "print(json.dumps({'n': int(ext.n_proxies), 'tried': len(ext.search_curve), "
+        "'loaded': sorted(m for m in ('pymeshlab', 'trimesh', 'networkx', 'pypardiso') if m in sys.modules)}))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["tried"] >= 2 and got["loaded"] == [], got
