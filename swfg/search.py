@@ -12,12 +12,13 @@ The search is cheap because it runs on a **proxy mesh**: the mesh decimated (qua
 collapse, ``fast_simplification``) to at most ``proxy_faces`` faces, with its own topology and
 curvature. For each n tried the caller's ``build(n, warm_start)`` makes the whole SWFG result on
 the proxy (a :class:`Candidate`: patches, Alg. 1, features, merged wireframe), warm-started from
-the nearest smaller n's VSA partition, and the objective is the Hausdorff between the proxy and
-the surface reconstructed on it (what :func:`swfg.evaluate.evaluate` reports for that wireframe
-on the proxy mesh with the search's sampling). The caller then extracts SWFG once at full
-resolution at the chosen n, warm-started from the proxy's partition carried over to the mesh
-(:func:`transfer_labels`), and then at a few larger n while the full-resolution objective still
-improves beyond ``tol`` (:func:`confirm`); the chosen full-resolution candidate is the result.
+the nearest smaller n's VSA partition, and the objective compares the proxy with the surface
+reconstructed on it (:func:`hausdorff`: the samples :func:`swfg.evaluate.evaluate` takes, exact
+libigl distances, their ``quantile``: 0.99 by default, 1 for the Hausdorff distance of Fig. 6).
+The caller then extracts SWFG once at full resolution at the chosen n, warm-started from the
+proxy's partition carried over to the mesh (:func:`transfer_labels`); with ``confirm`` > 0 also
+at a few larger n while the full-resolution objective still improves beyond ``tol``
+(:func:`confirm`), each such step costing a full extraction.
 
 Schedule (:func:`search`): a coarse pass over every ``coarse``-th n of the grid, in increasing
 order, until the choice has not changed for ``patience`` coarse steps (or the grid ends); then the
