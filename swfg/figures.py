@@ -48,8 +48,9 @@ def _record(path) -> dict:
 
 
 def search_curve_figure(record_path, out, model: str, paper_n=None):
-    """Fig. 6: the objective (reconstruction Hausdorff) at each patch count the search tried,
-    with the chosen count marked (and the paper's Table 1 count for a model of that name)."""
+    """Fig. 6: the objective (the reconstruction's distance quantile, ``SearchParams.quantile``)
+    at each patch count the search tried, with the chosen count marked (and the paper's Table 1
+    count for a model of that name)."""
     rec = _record(record_path)
     curve = [(n, h) for n, h in rec.get("search_curve") or [] if h is not None]
     chosen, final = rec.get("n_proxies"), rec.get("n_patches")
@@ -60,7 +61,7 @@ def search_curve_figure(record_path, out, model: str, paper_n=None):
         n, h = np.array(curve, dtype=float).T
         ax.plot(n, h, "o-", color="C0", ms=4, label="search")
         ax.set_xlabel("number of patches n")
-        ax.set_ylabel("Hausdorff distance (search objective)")
+        ax.set_ylabel("search objective (reconstruction distance\non the proxy mesh, quantile)")
         ax.grid(alpha=0.3)
     else:
         ax.text(0.5, 0.55, "no search curve recorded\n(fixed patch count or no search)",

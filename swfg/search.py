@@ -55,7 +55,7 @@ class SearchParams:
     samples_per_face : surface samples per face for the objective's Hausdorff (modest: the
         search compares candidates; the reported metrics use ≥ 10). 1 (vertices + 5,000 samples
         on a 5,000-face proxy) chose the same n as 4 on the gear, fighter, tap, roller and vase
-        stand-ins at a quarter of the objective's cost
+        stand-ins (with the maximum as the objective) at a quarter of the objective's cost
     quantile : the "hausdorff" objective is this quantile of the distances of both directions'
         samples (1: their maximum, the Hausdorff distance of Fig. 6). On the proxy mesh the
         maximum sits at decimation artefacts that no n changes — the fighter stand-in: the same
@@ -74,7 +74,7 @@ class SearchParams:
         of them in a row leave the choice unchanged (0: the proxy's choice is extracted once and
         taken as it is). The proxy's reconstruction error floor is higher than the mesh's, so
         its curve can flatten a few proxies early; but every confirmation costs a full
-        extraction and two full-resolution objectives, so 1 made the search 4.5x SWFG at the
+        extraction and two full-resolution objectives, so 1 made the search 5.1x SWFG at the
         chosen n (median CPU over the stand-ins, README), against issue 14's 2.5x
     confirm_max : at most this many full-resolution candidates (each costs an extraction and an
         objective; on a smooth torus the objective improves by more than ``tol`` at every n, and
@@ -93,6 +93,11 @@ class SearchParams:
     proxy_faces: int | None = 5000
     confirm: int = 0
     confirm_max: int = 3
+
+    @property
+    def label(self) -> str:
+        """The objective's name in progress messages ("hausdorff q0.99" for a quantile)."""
+        return self.objective + (f" q{self.quantile:g}" if self.objective == "hausdorff" and self.quantile < 1 else "")
 
     def __post_init__(self):
         for name in ("n0", "step", "n_max", "patience", "coarse"):
@@ -200,7 +205,7 @@ def search(build, objective, params: SearchParams, ns, say=None):
             spent[k] = spent.get(k, 0.0) + t
         built[i], value[i] = cand, float(objective(cand))
         if say:
-            say(f"search: n = {ns[i]}: {len(cand.curves)} curves, {params.objective} {value[i]:.5g}"
+            say(f"search: n = {ns[i]}: {len(cand.curves)} curves, {params.label} {value[i]:.5g}"
                 if np.isfinite(value[i]) else f"search: n = {ns[i]}: N.A.")
 
     coarse = list(range(0, len(ns), params.coarse))
@@ -247,7 +252,7 @@ def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start
         cands.append(build(n, cands[-1].raw if cands else warm_start))
         values.append(float(objective(cands[-1])))
         if say:
-            say(f"search: confirm n = {n} at full resolution: {params.objective} {values[-1]:.5g}")
+            say(f"search: confirm n = {n} at full resolution: {params.label} {values[-1]:.5g}")
         if settled(values, params.tol, params.confirm):
             break
     return cands[choose(values, params.tol) or 0], [(c.n, v) for c, v in zip(cands, values)]

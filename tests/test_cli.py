@@ -88,7 +88,11 @@ def test_ctrl_c_stops_promptly_without_partial_output(tmp_path):
     out = tmp_path / "out"
     proc = subprocess.Popen([*SWFG, "extract", str(src), "-o", str(out / "s.wire.json")],
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(8)
+    # interrupt in the middle of the search: after its first step's progress line (a fixed sleep
+    # raced the search, which now takes a few seconds here)
+    for line in proc.stderr:
+        if "] search: n = " in line:
+            break
     assert proc.poll() is None, "finished before the interrupt: use a larger mesh"
     t0 = time.perf_counter()
     proc.send_signal(signal.SIGINT)
