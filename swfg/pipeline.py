@@ -258,8 +258,8 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         stages.update(best.stages)
     else:
         chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv)
-        # the chosen n (and larger ones while they improve) at full resolution, warm-started from
-        # the proxy's partition
+        # the chosen n (with confirm > 0 larger ones too, while they improve) at full resolution,
+        # warm-started from the proxy's partition
         s = p.search
         objective = search_mod.objective(V, F, topo, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
         ns = search_mod.grid(s, int(topo.face_components.max()) + 1, len(F))
