@@ -88,6 +88,37 @@ def compact(labels) -> np.ndarray:
     return rank[inv.reshape(-1)]
 
 
+@njit(cache=True)
+def _region_sums(labels, normals, areas, k):
+    """(k, 3) ``S_R = sum A_f n_f`` and (k,) ``A_R = sum A_f`` per label, one pass in face order
+    (the same additions in the same order as ``np.bincount``: equal bit for bit)."""
+    S = np.zeros((k, 3))
+    A = np.zeros(k)
+    for f in range(labels.shape[0]):
+        l, a = labels[f], areas[f]
+        S[l, 0] += normals[f, 0] * a
+        S[l, 1] += normals[f, 1] * a
+        S[l, 2] += normals[f, 2] * a
+        A[l] += a
+    return S, A
+
+
+def region_sums(topo: Topology, labels, k: int | None = None):
+    """Area-weighted normal sums and areas of the regions.
+
+    Parameters
+    ----------
+    labels : (m,) int, 0..k-1
+
+    Returns
+    -------
+    S : (k, 3) float64 ``sum A_f n_f`` per region; area : (k,) float64
+    """
+    labels = np.asarray(labels, dtype=np.int64)
+    k = int(labels.max()) + 1 if k is None else k
+    return _region_sums(labels, topo.face_normals, topo.face_areas, k)
+
+
 def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
     """Best L2,1 proxy of each region: normalised area-weighted mean face normal.
 
@@ -103,11 +134,8 @@ def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
     (k, 3) float64 unit normals
     """
     labels = np.asarray(labels, dtype=np.int64)
-    k = int(labels.max()) + 1 if k is None else k
-    w = topo.face_normals * topo.face_areas[:, None]
-    S = np.stack([np.bincount(labels, weights=w[:, c], minlength=k) for c in range(3)], axis=1)
+    S, area = region_sums(topo, labels, k)
     norm = np.linalg.norm(S, axis=1)
-    area = np.bincount(labels, weights=topo.face_areas, minlength=k)
     weak = norm <= 1e-9 * np.maximum(area, 1e-300)
     if weak.any():
         # per label, largest face first (areas within the tie quantum: lowest id)
@@ -118,10 +146,21 @@ def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
     return S / norm[:, None]
 
 
+@njit(cache=True)
+def _face_errors(labels, normals, areas, proxies):
+    """(m,) ``A_f |n_f - N_label|^2``, one pass (no (m, 3) temporaries)."""
+    out = np.empty(labels.shape[0])
+    for f in range(labels.shape[0]):
+        l = labels[f]
+        d0, d1, d2 = normals[f, 0] - proxies[l, 0], normals[f, 1] - proxies[l, 1], normals[f, 2] - proxies[l, 2]
+        out[f] = areas[f] * (d0 * d0 + d1 * d1 + d2 * d2)
+    return out
+
+
 def face_errors(topo: Topology, labels, proxies) -> np.ndarray:
     """(m,) L2,1 error ``A_f |n_f - N_label|^2`` of each face against its own proxy."""
-    d = topo.face_normals - proxies[labels]
-    return topo.face_areas * np.einsum("ij,ij->i", d, d)
+    return _face_errors(np.asarray(labels, dtype=np.int64), topo.face_normals, topo.face_areas,
+                        np.ascontiguousarray(proxies, dtype=np.float64))
 
 
 def region_energies(topo: Topology, labels, proxies) -> np.ndarray:
@@ -282,8 +321,8 @@ def _pop(keys, pay, size):
         ch = 2 * pos + 1
         if ch >= size:
             break
-        if ch + 1 < size and keys[ch + 1] < keys[ch]:
-            ch += 1
+        if ch + 1 < size:  # the smaller child (ties: the left), chosen without a branch
+            ch += np.int64(keys[ch + 1] < keys[ch])
         if keys[ch] >= key:
             break
         keys[pos] = keys[ch]
@@ -295,40 +334,48 @@ def _pop(keys, pay, size):
 
 
 @njit(cache=True)
-def _flood(seeds, proxies, normals, areas, nbr, out, q):
+def _flood(seeds, proxies, geo, nbr, order, out, q, bits):
     """Grow regions from ``seeds`` in order of the face's own error against the proxy (not an
-    accumulated cost; DESIGN §5.1), rounded to the quantum ``q`` (:func:`quantum`) so that tied
-    errors pop in the (deterministic) order they were pushed. ``out`` (m,) must be -1; on return
-    every face reachable from a seed holds its proxy index."""
+    accumulated cost; DESIGN §5.1), counted in quanta ``q`` (:func:`quantum`): the keys are the
+    integers ``round(error / q)``, so tied errors tie exactly and pop in an order fixed by the
+    pushes alone. (Integer keys order and tie exactly as the rounded errors ``round(error / q) q``
+    do; they stay below 2**63 as long as no face has 2e9 times the mean area.)
+
+    Faces are numbered in the packed order of :func:`_layout` (``seeds`` too): ``geo`` (m, 4)
+    ``[normal, area]``, ``nbr`` (m, 3) int32 neighbours (-1: none), ``order`` (m,) the face's own
+    id. ``out`` (m,), by own id, must be -1; on return every face reachable from a seed holds its
+    proxy index. A heap item is ``face << bits | proxy`` (``2**bits`` ≥ the proxy count)."""
     k = seeds.shape[0]
-    cap = 3 * out.shape[0] + k + 1
-    keys = np.empty(cap)
-    pay = np.empty(cap, np.int64)  # face * k + proxy
-    # smallest key already queued per face: a larger one can never win, so it is not pushed
-    pend = np.full(out.shape[0], np.inf)
+    mask = (1 << bits) - 1
+    cap = 3 * geo.shape[0] + k + 1
+    keys = np.empty(cap, np.int64)
+    pay = np.empty(cap, np.int64)
+    # per face: the smallest key queued so far (NONE: none; a larger one can never win, so it is
+    # not pushed), SEED for a seed not yet expanded, TAKEN once assigned and expanded
+    NONE, SEED, TAKEN = np.int64(1) << 62, -3, -2
+    state = np.full(geo.shape[0], NONE)
     size = 0
     for i in range(k):
-        out[seeds[i]] = i
-        size = _push(keys, pay, size, -1.0, seeds[i] * k + i)  # expands the seed first
+        state[seeds[i]] = SEED
+        out[order[seeds[i]]] = i
+        size = _push(keys, pay, size, -1, (np.int64(seeds[i]) << bits) | i)  # expands the seed first
     while size > 0:
         item, size = _pop(keys, pay, size)
-        g, lab = item // k, item % k
-        if out[g] == -1:
-            out[g] = lab
-        elif out[g] != lab or pend[g] == -2.0:
+        g, lab = item >> bits, item & mask
+        if state[g] == TAKEN:
             continue
-        pend[g] = -2.0  # expanded
+        if state[g] != SEED:  # a seed (its only item) is assigned already
+            out[order[g]] = lab
+        state[g] = TAKEN
+        px, py, pz = proxies[lab, 0], proxies[lab, 1], proxies[lab, 2]
         for j in range(3):
             h = nbr[g, j]
-            if h >= 0 and out[h] == -1:
-                e = 0.0
-                for c in range(3):
-                    d = normals[h, c] - proxies[lab, c]
-                    e += d * d
-                key = np.round(areas[h] * e / q) * q
-                if key < pend[h]:
-                    pend[h] = key
-                    size = _push(keys, pay, size, key, h * k + lab)
+            if h >= 0 and state[h] >= 0:
+                dx, dy, dz = geo[h, 0] - px, geo[h, 1] - py, geo[h, 2] - pz
+                key = np.int64(np.round(geo[h, 3] * (dx * dx + dy * dy + dz * dz) / q))
+                if key < state[h]:
+                    state[h] = key
+                    size = _push(keys, pay, size, key, (np.int64(h) << bits) | lab)
     return out
 
 
@@ -366,10 +413,68 @@ def flood(topo: Topology, seeds, proxies) -> np.ndarray:
     -------
     (m,) int64 proxy index per face; -1 for faces no seed reaches (a component without a seed).
     """
-    out = np.full(len(topo.face_areas), -1, dtype=np.int64)
-    return _flood(np.asarray(seeds, dtype=np.int64), np.ascontiguousarray(proxies, dtype=np.float64),
-                  np.ascontiguousarray(topo.face_normals), np.ascontiguousarray(topo.face_areas),
-                  np.ascontiguousarray(topo.face_neighbors), out, quantum(topo)[0])
+    lay = _layout(topo)
+    seeds = np.asarray(seeds, dtype=np.int64)
+    out = np.full(len(lay.order), -1, dtype=np.int64)
+    bits = max(1, (len(seeds) - 1).bit_length())
+    return _flood(lay.rank[seeds], np.ascontiguousarray(proxies, dtype=np.float64), lay.geo, lay.nbr,
+                  lay.order, out, quantum(topo)[0], bits)
+
+
+@dataclass
+class _Layout:
+    """The faces of a mesh as the flood kernel reads them, in Z-order (Morton order) of their
+    centroids, so that faces near each other on the surface sit near each other in memory.
+
+    The flood's result does not depend on the face order (the heap compares keys only, and each
+    face's neighbours are pushed in the same order); the order only decides how often the kernel
+    waits for memory. At 1M faces a flood touched ~5 cache lines per face scattered over 70 MB:
+    one Lloyd step at 1M cost 36x one at 50k for 20x the faces; packed and Z-ordered, ~20x.
+
+    order : (m,) int64 face at each packed position; rank : (m,) int64 its inverse
+    geo : (m, 4) float64 ``[normal, area]`` in packed order
+    nbr : (m, 3) int32 packed neighbour ids, -1 across the boundary
+    """
+
+    order: np.ndarray
+    rank: np.ndarray
+    geo: np.ndarray
+    nbr: np.ndarray
+
+
+def morton_order(points) -> np.ndarray:
+    """(m,) permutation that sorts ``points`` (m, 3) along a Z-order curve (21 bits per axis over
+    their bounding box; ties by index)."""
+    P = np.asarray(points, dtype=np.float64)
+    lo = P.min(axis=0)
+    scale = (2**21 - 1) / max(float((P.max(axis=0) - lo).max()), 1e-300)
+    code = np.zeros(len(P), dtype=np.uint64)
+    for axis in range(3):
+        v = ((P[:, axis] - lo[axis]) * scale).astype(np.uint64)
+        # spread the 21 bits of v to every third bit (bit i -> bit 3i)
+        for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
+                            (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
+            v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+        code |= v << np.uint64(axis)
+    return np.argsort(code, kind="stable")
+
+
+def _layout(topo) -> _Layout:
+    """The flood layout of ``topo`` (a Topology or :class:`Faces`), built once and kept on it."""
+    lay = topo.__dict__.get("_flood_layout")
+    if lay is None:
+        if isinstance(topo, Faces):
+            order = np.argsort(topo.parent_rank, kind="stable")  # the parent's Z-order
+        else:  # a face's first vertex places it as well as its centroid, and costs nothing
+            order = morton_order(topo.V[topo.F[:, 0]])
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        nb = topo.face_neighbors[order]
+        geo = np.empty((len(order), 4))
+        geo[:, :3], geo[:, 3] = topo.face_normals[order], topo.face_areas[order]
+        lay = _Layout(order, rank, geo, np.where(nb >= 0, rank[np.maximum(nb, 0)], -1).astype(np.int32))
+        topo.__dict__["_flood_layout"] = lay
+    return lay
 
 
 @dataclass
@@ -379,6 +484,8 @@ class Faces:
     face_normals: np.ndarray
     face_areas: np.ndarray
     face_neighbors: np.ndarray
+    #: (len,) position of each face in the parent mesh's flood layout (keeps the Z-order)
+    parent_rank: np.ndarray
 
 
 def restrict(topo: Topology, idx, scratch=None) -> Faces:
@@ -394,7 +501,7 @@ def restrict(topo: Topology, idx, scratch=None) -> Faces:
     scratch[idx] = np.arange(len(idx))
     local = scratch[nb]  # nb = -1 reads the last entry, which is never set
     scratch[idx] = -1
-    return Faces(topo.face_normals[idx], topo.face_areas[idx], local)
+    return Faces(topo.face_normals[idx], topo.face_areas[idx], local, _layout(topo).rank[idx])
 
 
 # --------------------------------------------------------------------------------------------
@@ -531,9 +638,7 @@ def merge_costs(topo: Topology, labels) -> np.ndarray:
     -------
     (p, 3) float: rows ``(a, b, cost)``, ``cost = 2 (|S_a| + |S_b| - |S_a + S_b|)``
     """
-    k = int(labels.max()) + 1
-    w = topo.face_normals * topo.face_areas[:, None]
-    S = np.stack([np.bincount(labels, weights=w[:, c], minlength=k) for c in range(3)], axis=1)
+    S, _ = region_sums(topo, labels)
     adj = patch_adjacency(topo, labels)
     if len(adj) == 0:
         return np.empty((0, 3))
