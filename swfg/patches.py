@@ -167,6 +167,17 @@ def _neighbor_labels(topo: Topology, labels) -> np.ndarray:
     return np.where(nb >= 0, labels[np.maximum(nb, 0)], -1)
 
 
+def _moved(topo: Topology, labels, nl, move) -> np.ndarray:
+    """After the faces ``move`` changed label: refresh ``nl`` (:func:`_neighbor_labels`) in place
+    (only the rows of their neighbours change; a full refresh was O(m) per round) and return
+    the faces whose ``(label, nl row)`` changed: ``move`` and those neighbours (sorted, unique)."""
+    nb = topo.face_neighbors
+    rows = nb[move].ravel()
+    rows = np.unique(rows[rows >= 0])
+    nl[rows] = np.where(nb[rows] >= 0, labels[np.maximum(nb[rows], 0)], -1)
+    return np.union1d(rows, move)
+
+
 def _safe_to_leave(topo: Topology, labels, nl, idx) -> np.ndarray:
     """(len(idx),) bool: removing face ``idx[t]`` cannot disconnect its patch (nor empty it).
 
@@ -244,9 +255,8 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
         rank[np.lexsort((-idx[sel], gain[sel]))] = np.arange(len(sel))  # larger gain, lower id
         move = _independent(topo, idx[sel], rank)
         pos = np.searchsorted(idx, move)
-        labels = labels.copy()
-        labels[move] = nli[pos, j[pos]]
-        nl = _neighbor_labels(topo, labels)
+        labels[move] = nli[pos, j[pos]]  # labels is this function's own array (compact's)
+        _moved(topo, labels, nl, move)
         near = np.unique(vf[topo.F[move].ravel()].indices)
         active = np.union1d(near, np.setdiff1d(idx[sel], move))
     return compact(labels)
@@ -280,9 +290,13 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_ang
     blocked = None
     if keep_angle_deg is not None:  # (m, 3): the face's edge i is sharp
         blocked = (np.abs(topo.dihedral) >= np.radians(keep_angle_deg))[topo.face_edges]
+    nl = _neighbor_labels(topo, labels)
+    size = np.bincount(labels)
+    # the faces whose target may have changed: a face's target depends only on its own label and
+    # its nl row, so after the first round only moved faces, their neighbours and the faces that
+    # had a target but did not move need a look; every other face still has none
+    idx = _boundary_faces(nl, labels)
     for _ in range(max_rounds):
-        nl = _neighbor_labels(topo, labels)
-        idx = _boundary_faces(nl, labels)
         nli = nl[idx]
         other = (nli >= 0) & (nli != labels[idx, None])
         # of three edges at most one other label can hold two; it is then the label of edge 0 or 1
@@ -295,12 +309,13 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_ang
         sel = np.flatnonzero(target >= 0)
         if len(sel) == 0:
             break
-        size = np.bincount(labels)
         rank = np.empty(len(sel))
         rank[np.lexsort((-idx[sel], -size[labels[idx[sel]]]))] = np.arange(len(sel))  # small patch first
         move = _independent(topo, idx[sel], rank)
-        labels = labels.copy()
+        np.subtract.at(size, labels[move], 1)
         labels[move] = target[np.searchsorted(idx, move)]
+        np.add.at(size, labels[move], 1)
+        idx = np.union1d(_moved(topo, labels, nl, move), idx[sel])
     return compact(labels)
 
 
