@@ -17,13 +17,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .graph import unique_keys
+from .spatial import morton_order
 
 
 # --------------------------------------------------------------------------------------------
 # surface distance
 
 
-def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
+def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -> np.ndarray:
     """Vertex + edge + face samples of a triangle mesh, MeshLab-style but seeded.
 
     All vertices are taken; the rest of the budget is split evenly between points spread
@@ -37,6 +38,9 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
     F : (m, 3) int
     n_samples : total number of samples (at least ``n``; fewer is raised to ``n``)
     seed : seed of the jitter
+    spatial : list the same points in space-filling-curve order within each of the three
+        blocks (vertices, edge samples, face samples; :func:`_spatial_groups`), instead of in
+        vertex / edge / face id order
 
     Returns
     -------
@@ -47,6 +51,11 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     rest = max(int(n_samples) - len(V), 0)
     k_edge, k_face = rest // 2, rest - rest // 2
+    vrank = None
+    if spatial:
+        vorder = morton_order(V)
+        vrank = np.empty_like(vorder)
+        vrank[vorder] = np.arange(len(V))
 
     def stratified(weights, k):
         # index of the item hit by each of k jittered, equally spaced positions along the weights
@@ -55,7 +64,7 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
         return np.minimum(np.searchsorted(c, pos, side="right"), len(c) - 1)
 
     P = np.empty((len(V) + k_edge + k_face, 3))
-    P[:len(V)] = V
+    P[:len(V)] = V if vrank is None else V[vorder]
     # points are written block by block into P (10M samples at 1M faces: no 240 MB temporaries);
     # every element goes through the same floating-point operations as one whole-array
     # expression would, so the samples do not depend on the block size
@@ -65,6 +74,8 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
         E = np.stack([key // len(V), key % len(V)], axis=1)
         i = stratified(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1), k_edge)
         t = rng.random(k_edge)[:, None]
+        if vrank is not None:
+            i, t = _spatial_groups(i, vrank[E[:, 0]], (i, t))
         a, b = E[i, 0], E[i, 1]
         for s0, s1, out in _blocks(P, len(V), k_edge):
             np.multiply(V[a[s0:s1]], 1 - t[s0:s1], out=out)
@@ -74,6 +85,8 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
         i = stratified(0.5 * np.linalg.norm(np.cross(B - A, C - A), axis=1), k_face)
         del A, B, C
         r1, r2 = np.sqrt(rng.random(k_face))[:, None], rng.random(k_face)[:, None]
+        if vrank is not None:
+            i, r1, r2 = _spatial_groups(i, vrank[F[:, 0]], (i, r1, r2))
         f = F[i]
         for s0, s1, out in _blocks(P, len(V) + k_edge, k_face):
             q1, q2 = r1[s0:s1], r2[s0:s1]
@@ -81,6 +94,19 @@ def sample_surface(V, F, n_samples: int, seed: int = 0) -> np.ndarray:
             out += V[f[s0:s1, 1]] * (q1 * (1 - q2))
             out += V[f[s0:s1, 2]] * (q1 * q2)
     return P
+
+
+def _spatial_groups(g, rank, arrays):
+    """Reorder the samples of the items ``g`` (k,) (ascending item ids, as :func:`sample_surface`
+    draws them) item by item in the order of ``rank`` (one value per item, e.g. the spatial
+    rank of its first vertex), keeping each item's samples in their order; ``arrays`` are the
+    per-sample arrays to reorder alike. O(k) beside one sort of the items."""
+    order = np.argsort(rank, kind="stable")
+    counts = np.bincount(g, minlength=len(rank))
+    start = np.cumsum(counts) - counts
+    c = counts[order]
+    perm = np.repeat(start[order] - (np.cumsum(c) - c), c) + np.arange(len(g))
+    return tuple(x[perm] for x in arrays)
 
 
 def _blocks(P, offset, k, size=1 << 20):
@@ -96,9 +122,27 @@ def _blocks(P, offset, k, size=1 << 20):
 MESHLAB_CHUNK = 2_500_000
 
 
+def _spatial_mesh(V, F):
+    """``(V, F)`` renumbered along a space-filling curve (vertices, then faces by their first
+    vertex): the same surface, whose nearby faces MeshLab's grid then finds near in memory."""
+    order = morton_order(V)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(V))
+    Fr = rank[F]
+    return V[order], Fr[np.argsort(Fr[:, 0], kind="stable")]
+
+
 def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
+    """Distances of the points ``P`` (k, 3) to the surface ``(V, F)`` by MeshLab, in chunks of
+    ``chunk`` points: (max, mean, RMS, k).
+
+    The points are best in spatial order (:func:`sample_surface` with ``spatial``; the target is
+    renumbered so here): MeshLab's grid queries for consecutive points then hit the same cells.
+    10M samples at 1M faces took 2.5 µs each in spatial order, 4.6 µs in vertex / edge / face id
+    order and 12 µs shuffled."""
     import pymeshlab
 
+    V, F = _spatial_mesh(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(V, dtype=np.float64),
                                face_matrix=np.ascontiguousarray(F, dtype=np.int32)))
@@ -125,7 +169,7 @@ def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
 
 def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
     """One direction: seeded samples on ``(Vs, Fs)`` measured against ``(Vt, Ft)``."""
-    return _one_side(sample_surface(Vs, Fs, n_samples, seed), Vt, Ft, maxdist)
+    return _one_side(sample_surface(Vs, Fs, n_samples, seed, spatial=True), Vt, Ft, maxdist)
 
 
 #: the jobs of the running surface_distance, read by forked workers (inherited memory: the

@@ -26,6 +26,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .mesh import Topology
 from .params import check, is_number
+from .spatial import morton_order
 
 SEEDINGS = ("hierarchical", "incremental", "random")
 
@@ -442,29 +443,13 @@ class _Layout:
     nbr: np.ndarray
 
 
-def morton_order(points) -> np.ndarray:
-    """(m,) permutation that sorts ``points`` (m, 3) along a Z-order curve (21 bits per axis over
-    their bounding box; ties by index)."""
-    P = np.asarray(points, dtype=np.float64)
-    lo = P.min(axis=0)
-    scale = (2**21 - 1) / max(float((P.max(axis=0) - lo).max()), 1e-300)
-    code = np.zeros(len(P), dtype=np.uint64)
-    for axis in range(3):
-        v = ((P[:, axis] - lo[axis]) * scale).astype(np.uint64)
-        # spread the 21 bits of v to every third bit (bit i -> bit 3i)
-        for shift, mask in ((32, 0x1F00000000FFFF), (16, 0x1F0000FF0000FF), (8, 0x100F00F00F00F00F),
-                            (4, 0x10C30C30C30C30C3), (2, 0x1249249249249249)):
-            v = (v | (v << np.uint64(shift))) & np.uint64(mask)
-        code |= v << np.uint64(axis)
-    return np.argsort(code, kind="stable")
-
-
 def _layout(topo) -> _Layout:
     """The flood layout of ``topo`` (a Topology or :class:`Faces`), built once and kept on it."""
     lay = topo.__dict__.get("_flood_layout")
     if lay is None:
-        if isinstance(topo, Faces):
-            order = np.argsort(topo.parent_rank, kind="stable")  # the parent's Z-order
+        if isinstance(topo, Faces):  # the parent's Z-order; a small part fits in cache as it is
+            m = len(topo.parent_rank)
+            order = np.argsort(topo.parent_rank, kind="stable") if m > 1 << 15 else np.arange(m)
         else:  # a face's first vertex places it as well as its centroid, and costs nothing
             order = morton_order(topo.V[topo.F[:, 0]])
         rank = np.empty_like(order)

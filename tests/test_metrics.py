@@ -184,3 +184,18 @@ def test_sample_surface_does_not_depend_on_the_block_size(monkeypatch):
     blocks = M._blocks
     monkeypatch.setattr(M, "_blocks", lambda P, off, k, size=1 << 20: blocks(P, off, k, size=1_000))
     assert np.array_equal(sample_surface(V, F, 30_000, seed=4), whole)
+
+
+def test_spatial_sampling_is_the_same_points_and_distances(sphere):
+    """MeshLab gets the samples (and the target) in spatial order for speed: the same points,
+    the same Hausdorff distance, mean / RMS to MeshLab's summation precision."""
+    V, F = sphere
+    P = sample_surface(V, F, 40_000, seed=3)
+    S = sample_surface(V, F, 40_000, seed=3, spatial=True)
+    assert not np.array_equal(P, S)
+    assert np.array_equal(np.unique(P, axis=0), np.unique(S, axis=0))
+    from swfg.metrics import _one_side
+
+    a, b = _one_side(P * 1.01, V, F, 10.0), _one_side(S * 1.01, V, F, 10.0)
+    assert a[0] == b[0] and a[3] == b[3]
+    assert a[1:3] == pytest.approx(b[1:3], rel=1e-7)

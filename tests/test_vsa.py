@@ -308,3 +308,28 @@ def test_quantum_scales_with_the_mesh():
     t2 = Topology(t.V * 1e3, t.F)
     assert vsa.quantum(t2) == pytest.approx((qf * 1e6, qe * 1e6), rel=1e-12)
     assert qf == pytest.approx(vsa.TIE_RESOLUTION * t.face_areas.mean())
+
+
+@pytest.mark.parametrize("mesh", ["jittered_fine", "box_subdiv"])
+def test_flood_does_not_depend_on_the_face_layout(mesh):
+    """The flood runs on a Z-ordered copy of the faces (memory locality at 1M faces); a face's
+    label must not depend on that order: the kernel on the faces in their own order, and the
+    region sums and errors against numpy's bincount / einsum."""
+    topo = CUBES[mesh]()
+    labels, P, _ = vsa.vsa(topo, 6, vsa.VSAParams(seeding="random"), seed=3)
+    seeds = vsa._best_faces(labels, topo.face_normals, topo.face_areas, P, vsa.quantum(topo)[0])
+    zorder = vsa.flood(topo, seeds, P)
+    own = Topology(topo.V, topo.F)
+    m = len(topo.F)
+    nb = topo.face_neighbors
+    own.__dict__["_flood_layout"] = vsa._Layout(np.arange(m), np.arange(m),
+                                                np.column_stack([topo.face_normals, topo.face_areas]),
+                                                nb.astype(np.int32))
+    assert np.array_equal(vsa.flood(own, seeds, P), zorder)
+    assert not np.array_equal(vsa._layout(topo).order, np.arange(m))  # the layout did reorder
+    w = topo.face_normals * topo.face_areas[:, None]
+    S, A = vsa.region_sums(topo, zorder, 6)
+    assert np.array_equal(S, np.stack([np.bincount(zorder, weights=w[:, c], minlength=6) for c in range(3)], 1))
+    assert np.array_equal(A, np.bincount(zorder, weights=topo.face_areas, minlength=6))
+    d = topo.face_normals - P[zorder]
+    assert np.allclose(vsa.face_errors(topo, zorder, P), topo.face_areas * (d * d).sum(axis=1), rtol=1e-15, atol=0)
