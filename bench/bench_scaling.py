@@ -2,11 +2,17 @@
 the patch-count search ≤ 60 s and at a fixed n = 50 ≤ 20 s at 1M; log-log slope of each from 25k
 to 1M triangles ≤ 1.15. The dihedral baseline is measured beside them.
 
-Meshes: tori from ``trimesh.creation.torus`` (major:minor sections 2:1) at 25k, 100k, 250k and
-1M triangles (``SCALING_SIZES=25000,...,2000000`` to change), written as PLY once per size; the
-wireframe is the boundary of random face patches (one patch per 4,000 faces, grown
-breadth-first from random seeds; ~5 % of the vertices pinned), so the reconstruction is one
-smooth system over the whole torus, the largest single system a wireframe of this density gives.
+Meshes, two families (``SCALING_FAMILIES=torus,cad`` to run some), each at 25k, 100k, 250k and
+1M triangles (``SCALING_SIZES=25000,...,2000000`` to change), written as PLY once per size:
+
+- ``torus``: tori from ``trimesh.creation.torus`` (major:minor sections 2:1); the wireframe that
+  ``evaluate`` measures is the boundary of random face patches (one patch per 4,000 faces, grown
+  breadth-first from random seeds; ~5 % of the vertices pinned), so the reconstruction is one
+  smooth system over the whole torus, the largest single system a wireframe of this density gives;
+- ``cad``: the HexMe part ``i01o_m1.step`` meshed by gmsh to each size (:func:`bench.common.cad_mesh`;
+  the gmsh filleted box without the shared data); ``evaluate`` measures the dihedral baseline's
+  wireframe (1.6 % of the vertices pinned at 1M, ``cycles``): a graded CAD mesh, on which
+  MeshLab's closest-point queries cost about twice as much per sample as on the torus.
 
 Each (series, size) point runs in a fresh interpreter (``python -m bench.bench_scaling --point
 ...``) and is measured from outside: wall time, CPU time of the process and all its children
@@ -34,7 +40,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "bench"
 SIZES = (25_000, 100_000, 250_000, 1_000_000)
-BARS = {"evaluate_1M_wall_s": 30.0, "evaluate_1M_peak_rss_mb": 3072.0, "slope": 1.15,
+FAMILIES = ("torus", "cad")
+BARS = {"evaluate_1M_wall_s": 30.0, "peak_rss_mb": 3072.0, "slope": 1.15,
         "swfg_fixed_1M_wall_s": 20.0, "swfg_search_1M_wall_s": 60.0}
 
 
@@ -81,18 +88,27 @@ def patch_wireframe(V, F, faces_per_patch: int = 4000, seed: int = 0):
     return Wireframe(classify_sharp(curves_from_edges(topo.edges[cut]), topo))
 
 
-def make_inputs(n_triangles: int, workdir: Path):
-    """Write ``torus_<n>.ply`` and its ``.wire.json`` (reused when present); returns both paths
+def make_inputs(family: str, n_triangles: int, workdir: Path):
+    """Write ``<family>_<n>.ply`` and its ``.wire.json`` (reused when present); returns both paths
     and the mesh's counts."""
     from swfg import wireframe as wfm
-    from swfg.io import write_mesh, write_json
+    from swfg.io import write_json, write_mesh
+    from swfg.mesh import load_mesh
 
-    mesh, wire = workdir / f"torus_{n_triangles}.ply", workdir / f"torus_{n_triangles}.wire.json"
-    V, F = torus(n_triangles)
+    mesh, wire = workdir / f"{family}_{n_triangles}.ply", workdir / f"{family}_{n_triangles}.wire.json"
     if not (mesh.is_file() and wire.is_file()):
-        wf = patch_wireframe(V, F)
+        if family == "torus":
+            V, F = torus(n_triangles)
+            wf = patch_wireframe(V, F)
+        else:
+            from bench.common import cad_mesh
+            from swfg.methods import run
+
+            V, F = cad_mesh(n_triangles)
+            wf = run("baselines.dihedral:extract", V, F, {}).wireframe
         write_mesh(mesh, V, F)
         write_json(wire, wfm.to_dict(wf, V))
+    V, F, _ = load_mesh(mesh, repair=False)
     n_pinned = len(wfm.read(wire).vertex_ids())
     return mesh, wire, {"n_faces": int(len(F)), "n_vertices": int(len(V)),
                         "pinned_fraction": round(n_pinned / len(V), 4)}
@@ -215,79 +231,93 @@ def slope(sizes, times) -> float:
 
 
 def plot(result: dict, path: Path) -> None:
+    """One log-log panel per mesh family: every series' wall and CPU time against the triangle
+    count, the fitted slope in the legend, the bars at 1M as markers."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    for name, s in result["series"].items():
-        n = [p["n_faces"] for p in s["points"]]
-        for key, style in (("wall_s", "-o"), ("cpu_s", "--s")):
-            t = [p[key] for p in s["points"]]
-            ax.loglog(n, t, style, label=f"{name} {key[:-2]} (slope {s['slope_' + key[:-2]]:.2f})")
-    ax.axhline(BARS["evaluate_1M_wall_s"], color="grey", lw=0.8, ls=":")
-    ax.text(ax.get_xlim()[0] * 1.1, BARS["evaluate_1M_wall_s"] * 1.08, "30 s bar at 1M", color="grey", fontsize=8)
-    ax.set_xlabel("triangles")
-    ax.set_ylabel("seconds (fresh process, I/O included)")
-    ax.set_title("scaling on tori (evaluate: ~5 % pinned); slopes 25k–1M", fontsize=10)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    fams = list(result["families"])
+    fig, axes = plt.subplots(1, len(fams), figsize=(6.4 * len(fams), 5.0), squeeze=False)
+    for ax, fam in zip(axes[0], fams):
+        for i, (name, s) in enumerate(result["families"][fam]["series"].items()):
+            n = [p["n_faces"] for p in s["points"]]
+            color = f"C{i}"
+            for key, style in (("wall_s", "-o"), ("cpu_s", "--s")):
+                t = [p[key] for p in s["points"]]
+                k = s["slope_" + key[:-2]]
+                ax.loglog(n, t, style, color=color, ms=4,
+                          label=f"{name} {key[:-2]}" + ("" if k is None else f" (slope {k:.2f})"))
+            bar = BARS.get(f"{name}_1M_wall_s")
+            if bar:
+                ax.plot([1e6], [bar], "_", color=color, ms=18, mew=2)
+        ax.set_xlabel("triangles")
+        ax.set_ylabel("seconds (fresh process, I/O included)")
+        ax.set_title(f"{fam}: slopes fitted 25k–1M; bars at 1M as dashes", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def run(sizes=None, series=None) -> dict:
+def _series(name: str, inputs: dict, workdir: Path) -> dict:
+    """Measure one series at every size; its points and fitted log-log slopes."""
+    pts = []
+    for n, (mesh, wire, info) in inputs.items():
+        pts.append({"n_triangles_target": n, **info, **measure_point(name, mesh, wire, workdir)})
+        print(f"  {mesh.stem:16s} {name:12s} {info['n_faces']:>8d} faces: {pts[-1]['wall_s']:7.2f} s wall, "
+              f"{pts[-1]['cpu_s']:7.2f} s CPU, {pts[-1]['peak_rss_mb']:7.0f} MB "
+              f"(tree PSS {pts[-1]['peak_tree_pss_mb']:.0f} MB), load {pts[-1]['load_avg_1min']}", flush=True)
+    fit = [p for p in pts if 25_000 <= p["n_triangles_target"] <= 1_000_000]
+    s = {"points": pts}
+    for key in ("wall", "cpu"):
+        s[f"slope_{key}"] = round(slope([p["n_faces"] for p in fit], [p[f"{key}_s"] for p in fit]), 3) \
+            if len(fit) >= 2 else None  # fewer than two sizes in 25k-1M: no slope
+    return s
+
+
+def _checks(fam: str, series: dict) -> dict:
+    """The issue-14 bars of one family: slope of each barred series, wall and peak RSS at 1M."""
+    out = {}
+    for name in ("evaluate", "swfg_fixed", "swfg_search"):
+        s = series.get(name)
+        if not s:
+            continue
+        if s["slope_wall"] is not None:
+            out[f"{fam}_{name}_slope_wall<={BARS['slope']:g}"] = s["slope_wall"] <= BARS["slope"]
+        at_1m = [p for p in s["points"] if p["n_triangles_target"] == 1_000_000]
+        if at_1m:
+            bar = BARS[f"{name}_1M_wall_s"]
+            out[f"{fam}_{name}_1M_wall_s<={bar:g}"] = at_1m[0]["wall_s"] <= bar
+            out[f"{fam}_{name}_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["peak_rss_mb"]
+    return out
+
+
+def run(sizes=None, series=None, families=None) -> dict:
     sizes = sizes or tuple(int(s) for s in os.environ.get("SCALING_SIZES", "").split(",") if s) or SIZES
     names = series or [n for n in os.environ.get("SCALING_SERIES", "").split(",") if n] or list(SERIES)
+    fams = families or [f for f in os.environ.get("SCALING_FAMILIES", "").split(",") if f] or list(FAMILIES)
     workdir = Path(os.environ.get("SCALING_WORKDIR") or tempfile.mkdtemp(prefix="swfg-scaling-"))
     workdir.mkdir(parents=True, exist_ok=True)
-    result = {"sizes": list(sizes), "series": {}, "workdir": str(workdir), "bars": BARS}
-    inputs = {n: _inputs_in_subprocess(n, workdir) for n in sizes}
-    for name in names:
-        pts = []
-        for n in sizes:
-            mesh, wire, info = inputs[n]
-            pts.append({"n_triangles_target": n, **info, **measure_point(name, mesh, wire, workdir)})
-            print(f"  {name:12s} {info['n_faces']:>8d} faces: {pts[-1]['wall_s']:7.2f} s wall, "
-                  f"{pts[-1]['cpu_s']:7.2f} s CPU, {pts[-1]['peak_rss_mb']:7.0f} MB "
-                  f"(tree PSS {pts[-1]['peak_tree_pss_mb']:.0f} MB), load {pts[-1]['load_avg_1min']}", flush=True)
-        fit = [p for p in pts if 25_000 <= p["n_triangles_target"] <= 1_000_000]
-        s = {"points": pts}
-        for key in ("wall", "cpu"):
-            s[f"slope_{key}"] = round(slope([p["n_faces"] for p in fit], [p[f"{key}_s"] for p in fit]), 3) \
-                if len(fit) >= 2 else float("nan")
-        result["series"][name] = s
+    result = {"sizes": list(sizes), "families": {}, "workdir": str(workdir), "bars": BARS, "checks": {}}
+    for fam in fams:
+        inputs = {n: _inputs_in_subprocess(fam, n, workdir) for n in sizes}
+        series_out = {name: _series(name, inputs, workdir) for name in names}
+        result["families"][fam] = {"series": series_out}
+        result["checks"].update(_checks(fam, series_out))
     plot(result, OUT / "scaling.png")
     result["plot"] = str(OUT / "scaling.png")
-    ev = result["series"].get("evaluate")
-    if ev:
-        at_1m = [p for p in ev["points"] if p["n_triangles_target"] == 1_000_000]
-        checks = {"evaluate_slope_wall<=1.15": ev["slope_wall"] <= BARS["slope"]}
-        if at_1m:
-            checks["evaluate_1M_wall_s<=30"] = at_1m[0]["wall_s"] <= BARS["evaluate_1M_wall_s"]
-            checks["evaluate_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["evaluate_1M_peak_rss_mb"]
-        result["checks"] = checks
-    for name in ("swfg_fixed", "swfg_search"):
-        s = result["series"].get(name)
-        if s:
-            at_1m = [p for p in s["points"] if p["n_triangles_target"] == 1_000_000]
-            checks = result.setdefault("checks", {})
-            checks[f"{name}_slope_wall<=1.15"] = s["slope_wall"] <= BARS["slope"]
-            if at_1m:
-                bar = BARS[f"{name}_1M_wall_s"]
-                checks[f"{name}_1M_wall_s<={bar:g}"] = at_1m[0]["wall_s"] <= bar
-                checks[f"{name}_1M_peak_rss_mb<=3072"] = at_1m[0]["peak_rss_mb"] <= BARS["evaluate_1M_peak_rss_mb"]
     return result
 
 
-def _inputs_in_subprocess(n: int, workdir: Path):
+def _inputs_in_subprocess(family: str, n: int, workdir: Path):
     # built in a throw-away process: Linux carries a parent's peak RSS over fork + exec into
     # the child's ru_maxrss, so a bench process that had built the 1M mesh would report its
     # own 650 MB as every point's peak
-    out = subprocess.run([sys.executable, "-m", "bench.bench_scaling", "--inputs", str(n), str(workdir)],
+    out = subprocess.run([sys.executable, "-m", "bench.bench_scaling", "--inputs", family, str(n), str(workdir)],
                          cwd=ROOT, capture_output=True, text=True, check=True)
     mesh, wire, info = json.loads(out.stdout.strip().splitlines()[-1])
     return Path(mesh), Path(wire), info
@@ -303,7 +333,7 @@ if __name__ == "__main__":
     if sys.argv[1:2] == ["--point"]:
         sys.exit(_point_main(sys.argv[2:]))
     if sys.argv[1:2] == ["--inputs"]:
-        m, w, i = make_inputs(int(sys.argv[2]), Path(sys.argv[3]))
+        m, w, i = make_inputs(sys.argv[2], int(sys.argv[3]), Path(sys.argv[4]))
         print(json.dumps([str(m), str(w), i]))
         sys.exit(0)
     print(json.dumps(run(), indent=1))
