@@ -405,8 +405,7 @@ def flood(topo: Topology, seeds, proxies) -> np.ndarray:
 
     Parameters
     ----------
-    topo : Topology, or any object with ``face_normals``, ``face_areas``, ``face_neighbors``
-        (e.g. :func:`restrict`)
+    topo : Topology, or a face subset of one (:class:`Faces`, from :func:`restrict`)
     seeds : (k,) int distinct face ids
     proxies : (k, 3) unit normals
 
@@ -425,7 +424,7 @@ def flood(topo: Topology, seeds, proxies) -> np.ndarray:
 @dataclass
 class _Layout:
     """The faces of a mesh as the flood kernel reads them, in Z-order (Morton order) of their
-    centroids, so that faces near each other on the surface sit near each other in memory.
+    first vertices, so that faces near each other on the surface sit near each other in memory.
 
     The flood's result does not depend on the face order (the heap compares keys only, and each
     face's neighbours are pushed in the same order); the order only decides how often the kernel
