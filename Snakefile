@@ -19,7 +19,7 @@ include: "workflow/rules/common.smk"
 
 wildcard_constraints:
     model=alternation(MODELS),
-    method=alternation(METHODS),
+    method=alternation(DECLARED),
 
 
 include: "workflow/rules/meshes.smk"

@@ -37,10 +37,14 @@ methods:
     entry: "baselines.crest:extract"
     label: Crest lines
     sweep: {param: T, values: [0.03, 0.1, 0.3, 1, 3]}       # Ohtake strength; 1 = the default
-  swfg_plus:                      # SWFG + ours beyond the paper: straightened boundaries (swfg.straighten)
+  # SWFG + ours beyond the paper: straightened boundaries (swfg.straighten). `table2: false`:
+  # compared with SWFG in the ablation (`make ablation`), not run by `make reproduce` (the
+  # ablation measured it no better than SWFG, and it cost 15 % of make reproduce's time)
+  swfg_plus:
     entry: "swfg.pipeline:extract"
     label: SWFG+
     patches: true
+    table2: false
     params: {boundaries: {straighten: true}}
     from_config: *swfg_from_config
 

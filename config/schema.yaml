@@ -48,6 +48,12 @@ properties:
           additionalProperties: {type: string}
           description: "params filled from other config keys, {param: dotted.config.key}"
         label: {type: string, description: "name shown in tables and figures"}
+        table2:
+          type: boolean
+          default: true
+          description: >
+            false: the method is not run for Table 2 (nor its figures, 3D pages and sweeps) but
+            can be run by a study that compares it (ablation.compare) or by asking for its files
         sweep:
           type: object
           description: >

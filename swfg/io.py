@@ -12,6 +12,7 @@ import hashlib
 import io
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -122,17 +123,51 @@ def read_json(path: str | os.PathLike):
         return json.load(fh)
 
 
+_FACE_RECORD = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
+
+
+def _ply_header(n_vertices: int, n_faces: int) -> bytes:
+    return (f"ply\nformat binary_little_endian 1.0\nelement vertex {n_vertices}\n"
+            "property double x\nproperty double y\nproperty double z\n"
+            f"element face {n_faces}\nproperty list uchar int vertex_indices\nend_header\n").encode("ascii")
+
+
 def ply_bytes(V: np.ndarray, F: np.ndarray) -> bytes:
     """Binary little-endian PLY with float64 coordinates (trimesh's exporter writes float32, which
     would change the mesh, and so its hash, on every write/read round trip)."""
     V = np.ascontiguousarray(V, dtype="<f8")
     F = np.asarray(F, dtype="<i4")
-    header = (f"ply\nformat binary_little_endian 1.0\nelement vertex {len(V)}\n"
-              "property double x\nproperty double y\nproperty double z\n"
-              f"element face {len(F)}\nproperty list uchar int vertex_indices\nend_header\n")
-    faces = np.empty(len(F), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    faces = np.empty(len(F), dtype=_FACE_RECORD)
     faces["n"], faces["v"] = 3, F
-    return header.encode("ascii") + V.tobytes() + faces.tobytes()
+    return _ply_header(len(V), len(F)) + V.tobytes() + faces.tobytes()
+
+
+def read_own_ply(path: str | os.PathLike):
+    """``(V, F)`` of a PLY file exactly as :func:`ply_bytes` writes it, else None.
+
+    The workflow reads its own meshes in every evaluation, figure and page; two
+    ``np.frombuffer`` calls do it without importing trimesh (~0.8 s CPU per process). Any other
+    PLY (another header, a face that is not a triangle, a size that does not match) gives None,
+    and :func:`swfg.mesh.load_mesh` reads it with trimesh.
+
+    Returns
+    -------
+    (V (n, 3) float64, F (m, 3) int64) or None
+    """
+    data = Path(path).read_bytes()
+    m = re.match(rb"ply\nformat binary_little_endian 1\.0\nelement vertex (\d+)\n", data)
+    n_faces = re.search(rb"\nelement face (\d+)\n", data[:512])
+    if m is None or n_faces is None:
+        return None
+    nv, nf = int(m[1]), int(n_faces[1])
+    header = _ply_header(nv, nf)
+    if not data.startswith(header) or len(data) != len(header) + 24 * nv + _FACE_RECORD.itemsize * nf:
+        return None
+    V = np.frombuffer(data, dtype="<f8", count=3 * nv, offset=len(header)).reshape(nv, 3)
+    faces = np.frombuffer(data, dtype=_FACE_RECORD, count=nf, offset=len(header) + 24 * nv)
+    if not (faces["n"] == 3).all():
+        return None
+    return V.astype(np.float64), faces["v"].astype(np.int64)
 
 
 def write_mesh(path: str | os.PathLike, V: np.ndarray, F: np.ndarray) -> Path:

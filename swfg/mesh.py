@@ -18,6 +18,7 @@ from scipy.sparse.csgraph import connected_components
 
 from . import graph
 from .errors import MeshError, check_input_file
+from .io import read_own_ply
 
 __all__ = ["MeshError", "load_mesh", "validate", "normalize", "mesh_sha256", "Topology",
            "MESH_SUFFIXES", "CAD_SUFFIXES"]
@@ -66,7 +67,8 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
         V, F = mesh_cad(path, n_triangles).mesh
         counts = {}
     elif suffix in MESH_SUFFIXES:
-        V, F, counts = _read_trimesh(path)
+        own = read_own_ply(path) if suffix == ".ply" else None  # the workflow's own meshes: fast
+        V, F, counts = (*own, {}) if own is not None else _read_trimesh(path)
     else:
         raise MeshError(name, f"unsupported file type {suffix!r} "
                               f"(expected one of {', '.join(MESH_SUFFIXES + CAD_SUFFIXES)})")

@@ -64,3 +64,31 @@ def test_write_together_refuses_a_directory(tmp_path):
     with pytest.raises(IsADirectoryError, match="is a directory"):
         write_together({tmp_path / "a.txt": "x", tmp_path / "d": "y"})
     assert not (tmp_path / "a.txt").exists()  # nothing of the set was written
+
+
+def test_own_ply_reader_matches_trimesh_and_declines_other_plys(tmp_path):
+    """read_own_ply reads exactly what ply_bytes writes (bit for bit, as trimesh reads it) and
+    returns None for any other PLY, which load_mesh then reads with trimesh."""
+    import trimesh
+
+    from swfg.io import read_own_ply, write_mesh
+    from swfg.mesh import load_mesh
+
+    sphere = trimesh.creation.icosphere(2)
+    V = sphere.vertices * 1e3 + np.random.default_rng(0).normal(size=sphere.vertices.shape)
+    F = np.asarray(sphere.faces, dtype=np.int64)
+    write_mesh(tmp_path / "own.ply", V, F)
+    got = read_own_ply(tmp_path / "own.ply")
+    ref = trimesh.load(tmp_path / "own.ply", process=False, maintain_order=True)
+    assert np.array_equal(got[0], V) and np.array_equal(got[1], F)
+    assert np.array_equal(ref.vertices, got[0]) and np.array_equal(ref.faces, got[1])
+    assert got[0].flags.writeable and got[1].dtype == np.int64
+    # trimesh's own exporter (float32, other header), ASCII, a truncated file: not ours
+    m = trimesh.Trimesh(V, F, process=False)
+    (tmp_path / "tm.ply").write_bytes(m.export(file_type="ply", encoding="binary"))
+    (tmp_path / "ascii.ply").write_bytes(m.export(file_type="ply", encoding="ascii"))
+    (tmp_path / "cut.ply").write_bytes((tmp_path / "own.ply").read_bytes()[:-5])
+    for name in ("tm.ply", "ascii.ply", "cut.ply"):
+        assert read_own_ply(tmp_path / name) is None, name
+    Vt, Ft, _ = load_mesh(tmp_path / "tm.ply", repair=False)  # still read, by trimesh
+    assert len(Ft) == len(F)

@@ -153,7 +153,16 @@ def test_new_method_is_one_config_entry(tmp_path):
                                                      "params": {"angle_deg": 45}}}})
     plan = snakemake(work, "-n", "--cores", "2")
     assert "wildcards: method=mine, model=m1" in plan
-    assert re.search(r"evaluate\s+5\b", plan)  # swfg, swfg_plus, dihedral, crest + mine
+    assert re.search(r"evaluate\s+4\b", plan)  # swfg, dihedral, crest + mine (swfg_plus: table2 false)
+
+
+def test_table2_false_method_runs_only_when_asked_for(tmp_path):
+    work = _plan_dir(tmp_path)
+    plan = snakemake(work, "-n", "--cores", "2")
+    assert "method=swfg_plus" not in plan and "method=swfg," in plan
+    asked = snakemake(work, "-n", "--cores", "2", "results/metrics/swfg_plus/m1.json")
+    assert "wildcards: method=swfg_plus, model=m1" in asked
+    assert re.search(r"evaluate\s+1\b", asked)
 
 
 def test_slurm_profile_dry_run_resolves(tmp_path):
@@ -378,9 +387,9 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     snakemake(work, "--cores", "2", timeout=900, env=env)
     res = work / "results"
     s = pd.read_csv(res / "sweeps" / "summary.csv", keep_default_na=False)
-    # per model: swfg default + 2, dihedral default(=30) + 2, crest default + 2, toy default + 3,
-    # swfg_plus (no sweep) its default only
-    assert len(s) == 2 * (3 + 3 + 3 + 4 + 1)
+    # per model: swfg default + 2, dihedral default(=30) + 2, crest default + 2, toy default + 3
+    # (swfg_plus, `table2: false`, is not a Table 2 method: not listed)
+    assert len(s) == 2 * (3 + 3 + 3 + 4)
     assert set(s[s.variant == "angle_deg=13"].status) == {"failed"}
     assert (s[s.variant == "default"]["default"].astype(str) == "True").all()
     assert (s[(s.method == "dihedral") & (s.variant == "default")]["value"].astype(float) == 30).all()
@@ -409,7 +418,7 @@ def test_sweeps_disabled_restore_the_plain_dag(tmp_path):
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest", "variant_collect", "table_budget",
                  "figure_ratedistortion"):
         assert f"rule {rule}:" not in plan
-    assert re.search(r"evaluate\s+4\b", plan)  # swfg, swfg_plus, dihedral, crest
+    assert re.search(r"evaluate\s+3\b", plan)  # swfg, dihedral, crest
     (tmp_path / "on").mkdir()
     on = snakemake(_plan_dir(tmp_path / "on"), "-n", "--cores", "2")
     for rule in ("sweeps_swfg", "sweeps_dihedral", "sweeps_crest"):  # one job per method and model

@@ -149,6 +149,13 @@ def enabled(section: dict, default: bool) -> bool:
     return str((section or {}).get("enabled", default)).lower() != "false"
 
 
+def table2_methods(config: dict) -> list[str]:
+    """The methods of Table 2 (and its figures, pages and sweeps): every configured method but
+    those with ``table2: false``, which only run when a study compares them or their files are
+    asked for."""
+    return [m for m, spec in config["methods"].items() if spec.get("table2", True)]
+
+
 def sweep_variants(config: dict) -> list[Variant]:
     """The rate-distortion sweeps (issue #13): for every method with a ``sweep: {param,
     values}`` entry, one variant per value, named ``{param}={value}``; none when
@@ -158,8 +165,8 @@ def sweep_variants(config: dict) -> list[Variant]:
         return []
     models = tuple(sw["models"]) if sw.get("models") else None
     out = []
-    for method, m in config["methods"].items():
-        spec = m.get("sweep")
+    for method in table2_methods(config):
+        spec = config["methods"][method].get("sweep")
         if not spec:
             continue
         for value in spec["values"]:
@@ -265,12 +272,12 @@ workflow/rules/variants.smk."""
 
 def study_methods(config: dict, study: str) -> list:
     """The methods whose own runs a study's summary lists (as variant ``default``): every
-    method for the sweeps; for the ablation ``ablation.method`` and ``ablation.compare``."""
+    Table 2 method for the sweeps; for the ablation ``ablation.method`` and ``ablation.compare``."""
     if study == "ablation":
         ab = config.get("ablation") or {}
         compare = ab.get("compare") or []
         return [ab["method"], *([compare] if isinstance(compare, str) else compare)]
-    return list(config["methods"])
+    return table2_methods(config)
 
 
 def variants(config: dict, models=None) -> dict:

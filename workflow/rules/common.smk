@@ -10,9 +10,12 @@ MODELS = cfg.select_models(config)  # {model: spec}
 if not MODELS:
     raise ValueError("no models: the mesh sets are empty or config 'models' selects none")
 cfg.check_methods(config)
-METHODS = list(config["methods"])
-PATCH_METHODS = [m for m in METHODS if config["methods"][m]["patches"]]
-LABELS = {m: config["methods"][m].get("label", m) for m in METHODS}
+# every method a job can run (Table 2's, and those only a study compares, `table2: false`) ...
+DECLARED = list(config["methods"])
+# ... and Table 2's: its tables, figures, 3D pages and sweeps
+METHODS = cfg.table2_methods(config)
+PATCH_METHODS = [m for m in DECLARED if config["methods"][m]["patches"]]
+LABELS = {m: config["methods"][m].get("label", m) for m in DECLARED}
 SETTINGS = cfg.settings(config)
 JOB_SCRIPT = "../scripts/job.py"
 # {study: {(method, name): Variant}}: methods run with overridden parameters (variants.smk)
@@ -75,7 +78,7 @@ if config["figures"]["enabled"]:
     FIGURE_FILES += expand(
         "results/figures/{kind}/{method}/{model}.png",
         kind=["search", "panel"],
-        method=PATCH_METHODS,
+        method=[m for m in PATCH_METHODS if m in METHODS],
         model=MODELS,
     )
 

@@ -6,7 +6,7 @@
 
 rule extract:
     wildcard_constraints:
-        method=alternation([m for m in METHODS if m not in PATCH_METHODS]),
+        method=alternation([m for m in DECLARED if m not in PATCH_METHODS]),
     input:
         mesh=rules.mesh.output.mesh,
         record_mesh=rules.mesh.output.record,
