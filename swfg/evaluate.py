@@ -11,6 +11,10 @@ from .wireframe import mesh_info
 FORMAT = "swfg-metrics/1"
 DISTANCE_KEYS = ("hausdorff", "rms", "mean", "h_ab", "h_ba", "rms_ab", "rms_ba", "mean_ab", "mean_ba",
                  "n_samples_ab", "n_samples_ba")
+#: every field :func:`evaluate` returns but the reconstruction object
+EVALUATION_KEYS = ("status", "reason", *DISTANCE_KEYS, "recon_method", "recon_requested", "n_regions",
+                   "n_solve_regions", "sharp_ratio", "sharp_ratio_threshold", "samples_per_face", "seed",
+                   "groundtruth", "evaluation_timing")
 
 
 def check_same_mesh(V, F, info: dict, what: str) -> None:

@@ -406,6 +406,27 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
         assert float(t.loc["cyl", "Budget"]) == pytest.approx(float(t.loc["cyl", "Target"]))
     assert t.loc["cyl", "Dihedral H"] != "N.A."
     assert t.loc["cyl", "Crest lines points"] == "0"  # empty wireframes: no usable point
+    # each distinct wireframe is evaluated once: the box's dihedral points are its default's 12
+    # edges and take that evaluation, whose numbers are what evaluating the point's own
+    # wireframe gives
+    from swfg import wireframe as wfm
+    from swfg.evaluate import evaluate
+    from swfg.harness.config import evaluate_params
+    from swfg.mesh import load_mesh
+
+    own = json.loads((res / "metrics" / "dihedral" / "box.json").read_text())
+    V, F, _ = load_mesh(res / "meshes" / "box.ply", repair=False)
+    for v in ("angle_deg=10", "angle_deg=60"):
+        point = json.loads((res / "sweeps" / "dihedral" / v / "box.metrics.json").read_text())
+        assert point["same_wireframe_as"] == "results/metrics/dihedral/box.json", point
+        assert point["variant"] == v and point["wireframe"]["n_curves"] == 12
+        direct = evaluate(V, F, wfm.read(res / "sweeps" / "dihedral" / v / "box.wire.json"),
+                          **evaluate_params({"seed": 0}))
+        assert point["hausdorff"] == direct["hausdorff"] == own["hausdorff"]
+    # the cylinder's 10° point has the tessellation's edges too (more than twice the length, see
+    # above): a wireframe of its own, evaluated
+    cyl = json.loads((res / "sweeps" / "dihedral" / "angle_deg=10" / "cyl.metrics.json").read_text())
+    assert "same_wireframe_as" not in cyl and cyl["hausdorff"] is not None
     t2 = _table(work, "table2_distance")
     for col in ("Dihedral curves", "Dihedral length", "Dihedral pinned", "Dihedral junctions"):
         assert t2.loc["box", col] != "N.A."

@@ -81,6 +81,7 @@ def evaluate(job: dict) -> None:
     (:func:`swfg.evaluate.evaluate`); metrics JSON + reconstruction PLY."""
     from .. import groundtruth, methods
     from .. import wireframe as wfm
+    from ..evaluate import EVALUATION_KEYS
     from ..evaluate import evaluate as run_evaluate
     from ..io import write_mesh
 
@@ -95,16 +96,25 @@ def evaluate(job: dict) -> None:
     gt = None
     if read_json(inp["gt"]).get("format") != GT_NONE:
         gt = groundtruth.read(inp["gt"])
-    _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
-    # the two distance directions run in parallel when the rule grants two threads
-    res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)), **p["evaluate"]))
+    same = p.get("same_as")
+    if same is not None:
+        # this very wireframe (same curves, same sharp flags) was evaluated on this mesh with
+        # these settings: the evaluation is deterministic, so its numbers are this point's
+        _say(f"{method} on {model}: {len(wf.curves)} curves, the same wireframe as {same}")
+        res = {k: v for k, v in read_json(same).items() if k in EVALUATION_KEYS}
+        res["same_wireframe_as"] = same
+    else:
+        _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
+        # the two distance directions run in parallel when the rule grants two threads
+        res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)),
+                                **p["evaluate"]))
     recon = res.pop("reconstruction", None)
     status = res.pop("status", records.OK)
     if recon is not None and getattr(recon, "status", "ok") == "ok" and recon.V is not None:
         write_mesh(out["recon"], recon.V, recon.F)
     else:
-        atomic_write(out["recon"], b"")  # N.A.: nothing to write; the record says why
-        if status == records.OK:
+        atomic_write(out["recon"], b"")  # N.A. (the record says why), or an evaluation reused
+        if status == records.OK and same is None:
             status = records.NA
     res["reason"] = res.get("reason") or ""
     records.write(out["metrics"], records.make(
@@ -113,17 +123,37 @@ def evaluate(job: dict) -> None:
         extraction=ext_rec.get("timing"), wireframe=ext_rec.get("stats"), **res))
 
 
-def extract_evaluate(job: dict) -> None:
+def curves_key(wire_path) -> str | None:
+    """A hash of a wireframe JSON's curves (vertex paths, sharp flags, kinds): equal keys, equal
+    evaluations. None for a file that is not a wireframe (a failed extraction's placeholder)."""
+    import hashlib
+    import json
+
+    try:
+        curves = read_json(wire_path)["curves"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return hashlib.sha256(json.dumps(curves, sort_keys=True).encode()).hexdigest()
+
+
+def extract_evaluate(job: dict, seen: dict | None = None) -> None:
     """One point of a study (a method variant on one model): :func:`extract` then
     :func:`evaluate` on its wireframe; outputs ``wire``, ``obj``, ``record`` (the extraction's)
-    and ``metrics``, ``recon`` (the evaluation's)."""
+    and ``metrics``, ``recon`` (the evaluation's). ``seen`` maps :func:`curves_key` to the
+    metrics record of a wireframe already evaluated on this mesh with the same settings: an
+    identical wireframe takes that evaluation instead of computing it again (dihedral thresholds
+    of 15° and 45° give the same edges of a box), and a new one is added."""
     out, p = job["output"], job["params"]
     extract({**job, "output": {k: out[k] for k in ("wire", "obj", "record")},
              "params": {"method": p["method"]}})
+    key = curves_key(out["wire"])
+    same = (seen or {}).get(key)
     evaluate({**job, "input": {**job["input"], "wire": out["wire"], "obj": out["obj"],
                                "record_extract": out["record"]},
               "output": {k: out[k] for k in ("metrics", "recon")},
-              "params": {"evaluate": p["evaluate"]}})
+              "params": {"evaluate": p["evaluate"], "same_as": same}})
+    if seen is not None and same is None and records.read(out["metrics"])["status"] != records.FAILED:
+        seen[key] = out["metrics"]
 
 
 def variant_points(job: dict) -> None:
@@ -131,10 +161,16 @@ def variant_points(job: dict) -> None:
     ``params.methods``), one after the other in this process: :func:`extract_evaluate` each. A
     point that raises gets failure records with its reason (its ``record.json`` and
     ``metrics.json``; the wireframe files too) and the next point runs; nothing reads a
-    variant's reconstructed surface, so it is not kept."""
+    variant's reconstructed surface, so it is not kept. A point whose wireframe equals the
+    method's own run's (inputs ``default_wire``, ``default_metrics``) or an earlier point's takes
+    that evaluation (:func:`extract_evaluate`)."""
     import tempfile
 
-    out, p = job["output"], job["params"]
+    out, p, inp = job["output"], job["params"], job["input"]
+    seen = {}  # curves_key -> metrics record: each distinct wireframe is evaluated once
+    if inp.get("default_wire") and records.read(inp["default_metrics"])["status"] != records.FAILED:
+        seen[curves_key(inp["default_wire"])] = inp["default_metrics"]  # the method's own run
+    seen.pop(None, None)
     for i, name in enumerate(p["variants"]):
         wildcards = {"study": p["study"], "method": p["method_name"], "variant": name,
                      "model": job["wildcards"]["model"]}
@@ -143,7 +179,7 @@ def variant_points(job: dict) -> None:
             point = {**job, "wildcards": wildcards, "output": {**files, "recon": f"{tmp}/recon.ply"},
                      "params": {"method": p["methods"][i], "evaluate": p["evaluate"]}}
             try:
-                extract_evaluate(point)
+                extract_evaluate(point, seen)
             except Exception as exc:  # noqa: BLE001 — one point's failure is that point's record
                 import traceback
 

@@ -1,15 +1,17 @@
 # Variants: a method with some parameters overridden (swfg.harness.config.Variant), extracted
 # and evaluated exactly as for Table 2 by the same job functions, over its models, under
 # results/{study}/{method}/{variant}/{model}.*. Studies (config.STUDIES): the rate-distortion
-# sweeps. Each study is collected into results/{study}/summary.csv, which also lists every
+# sweeps, the ablation. Each study is collected into results/{study}/summary.csv, which also lists every
 # method's own run as variant "default" (a variant whose parameters resolve to the method's own
 # is not run again: its rows are the Table 2 job's).
 #
 # One job per (study, method, model) runs that method's variants one after the other in one
 # isolated child, each point extracted then evaluated; a point that raises gets failure records
-# with its reason and the others go on. One job per point cost ~2 s of interpreter start-up and
-# imports (numpy, scipy, trimesh, pymeshlab) plus the mesh load per point: as much as the work of
-# most points, and over the time budget of `make reproduce`.
+# with its reason and the others go on. Each distinct wireframe is evaluated once: a point whose
+# wireframe equals the method's own run's or an earlier point's takes that evaluation (the
+# dihedral thresholds 10-45° give the same edges on most CAD stand-ins). One job per point cost
+# ~2 s of interpreter start-up and imports (numpy, scipy, trimesh, pymeshlab) plus the mesh load
+# per point: as much as the work of most points, and over the time budget of `make reproduce`.
 # (variant_file, variant_groups, study_points: workflow/rules/common.smk)
 
 
@@ -24,6 +26,9 @@ for _study, _method, _models, _vs in variant_groups():
             mesh=rules.mesh.output.mesh,
             gt=rules.mesh.output.gt,
             record_mesh=rules.mesh.output.record,
+            # the method's own run: a point with the same wireframe takes its evaluation
+            default_wire=expand(rules.extract.output.wire, method=_method, allow_missing=True)[0],
+            default_metrics=expand(rules.evaluate.output.metrics, method=_method, allow_missing=True)[0],
         output:
             **{k: [variant_file(_study, _method, v.name, "{model}", kind) for v in _vs]
                for k, kind in VARIANT_KINDS.items()},
