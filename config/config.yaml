@@ -28,11 +28,11 @@ methods:
       seed: seed
       ratio_threshold: reconstruction.sharp_ratio_threshold
       sharp_angle_deg: reconstruction.sharp_angle_deg
-    sweep: {param: n_patches, values: [8, 16, 32, 64]}      # fixed VSA proxy counts, log-spaced
+    sweep: {param: n_patches, values: [6, 12, 24, 48]}      # fixed VSA proxy counts, log-spaced
   dihedral:
     entry: "baselines.dihedral:extract"
     label: Dihedral
-    sweep: {param: angle_deg, values: [5, 10, 15, 30, 45]}  # 30 = the default: not run twice
+    sweep: {param: angle_deg, values: [5, 10, 30, 45, 75]}  # 30 = the default: not run twice
   crest:
     entry: "baselines.crest:extract"
     label: Crest lines
