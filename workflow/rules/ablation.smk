@@ -34,8 +34,6 @@ if "ablation" in VARIANTS:
             **ABLATION_PARAMS,
         log:
             "results/logs/tables_ablation.log",
-        benchmark:
-            "results/benchmarks/tables_ablation.tsv"
         script:
             JOB_SCRIPT
 
@@ -52,8 +50,6 @@ if "ablation" in VARIANTS:
             **ABLATION_PARAMS,
         log:
             "results/logs/figures/ablation.log",
-        benchmark:
-            "results/benchmarks/figures/ablation.tsv"
 
 
 rule ablation:

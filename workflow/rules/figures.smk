@@ -21,8 +21,6 @@ rule figure_search:
         paper_n=lambda w: cfg.paper_patches(w.model, MODELS[w.model]),
     log:
         "results/logs/figures/search/{method}/{model}.log",
-    benchmark:
-        "results/benchmarks/figures/search/{method}/{model}.tsv"
     script:
         JOB_SCRIPT
 
@@ -51,8 +49,6 @@ rule figure_panel:
         label=lambda w: LABELS[w.method],
     log:
         "results/logs/figures/panel/{method}/{model}.log",
-    benchmark:
-        "results/benchmarks/figures/panel/{method}/{model}.tsv"
     script:
         JOB_SCRIPT
 
@@ -77,8 +73,6 @@ rule figure_methods:
         labels=LABELS,
     log:
         "results/logs/figures/methods/{model}.log",
-    benchmark:
-        "results/benchmarks/figures/methods/{model}.tsv"
     script:
         JOB_SCRIPT
 
@@ -103,7 +97,5 @@ rule figure_bars:
         labels=LABELS,
     log:
         "results/logs/figures/table2_bars.log",
-    benchmark:
-        "results/benchmarks/figures/table2_bars.tsv"
     script:
         JOB_SCRIPT

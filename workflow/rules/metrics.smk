@@ -17,7 +17,5 @@ rule collect_metrics:
         job="collect",
     log:
         "results/logs/collect_metrics.log",
-    benchmark:
-        "results/benchmarks/collect_metrics.tsv"
     script:
         JOB_SCRIPT

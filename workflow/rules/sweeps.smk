@@ -34,8 +34,6 @@ rule figure_ratedistortion:
         taus=SETTINGS["metrics"]["gt_taus"],
     log:
         "results/logs/figures/ratedistortion/{model}.log",
-    benchmark:
-        "results/benchmarks/figures/ratedistortion/{model}.tsv"
     script:
         JOB_SCRIPT
 
@@ -70,7 +68,5 @@ rule table_budget:
         models=list(MODELS),
     log:
         "results/logs/tables_budget.log",
-    benchmark:
-        "results/benchmarks/tables_budget.tsv"
     script:
         JOB_SCRIPT

@@ -23,7 +23,5 @@ rule tables:
         standins=[m for m, spec in MODELS.items() if spec.get("set") == "standins"],
     log:
         "results/logs/tables.log",
-    benchmark:
-        "results/benchmarks/tables.tsv"
     script:
         JOB_SCRIPT

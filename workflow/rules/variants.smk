@@ -71,5 +71,3 @@ use rule collect_metrics as variant_collect with:
         point_keys=lambda w: point_keys(study_points(w.study)),
     log:
         "results/logs/{study}/collect.log",
-    benchmark:
-        "results/benchmarks/{study}/collect.tsv"

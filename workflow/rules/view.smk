@@ -23,8 +23,6 @@ rule view:
         job="view",
     log:
         "results/logs/views/{method}/{model}.log",
-    benchmark:
-        "results/benchmarks/views/{method}/{model}.tsv"
     script:
         JOB_SCRIPT
 
