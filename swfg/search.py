@@ -65,7 +65,7 @@ class SearchParams:
         5,000-face proxy) ignores such samples; against the search with confirmation it gave a
         lower final H on 8 of 15 HexMe parts (geometric mean 0.87x) and on the stand-ins
         (0.91x), at larger n (README); 0.999 kept n closer but H 1.24x worse on the HexMe parts
- on the mesh decimated to at most this many faces (None: on
+    proxy_faces : the search runs on the mesh decimated to at most this many faces (None: on
         the mesh itself); the chosen n is then extracted at full resolution. 5000 faces keep the
         CAD features of the stand-ins and HexMe parts (chosen n and final H compared in the
         README) at ~0.1 s per candidate
