@@ -28,19 +28,23 @@ methods:
       seed: seed
       ratio_threshold: reconstruction.sharp_ratio_threshold
       sharp_angle_deg: reconstruction.sharp_angle_deg
-    sweep: {param: n_patches, values: [8, 16, 32, 64]}      # fixed VSA proxy counts, log-spaced
+    sweep: {param: n_patches, values: [6, 12, 24, 48]}      # fixed VSA proxy counts, log-spaced
   dihedral:
     entry: "baselines.dihedral:extract"
     label: Dihedral
-    sweep: {param: angle_deg, values: [5, 10, 15, 30, 45]}  # 30 = the default: not run twice
+    sweep: {param: angle_deg, values: [5, 10, 30, 45, 75]}  # 30 = the default: not run twice
   crest:
     entry: "baselines.crest:extract"
     label: Crest lines
     sweep: {param: T, values: [0.03, 0.1, 0.3, 1, 3]}       # Ohtake strength; 1 = the default
-  swfg_plus:                      # SWFG + ours beyond the paper: straightened boundaries (swfg.straighten)
+  # SWFG + ours beyond the paper: straightened boundaries (swfg.straighten). `table2: false`:
+  # compared with SWFG in the ablation (`make ablation`), not run by `make reproduce` (the
+  # ablation measured it no better than SWFG, and it cost 15 % of make reproduce's time)
+  swfg_plus:
     entry: "swfg.pipeline:extract"
     label: SWFG+
     patches: true
+    table2: false
     params: {boundaries: {straighten: true}}
     from_config: *swfg_from_config
 

@@ -64,3 +64,4 @@ def test_write_together_refuses_a_directory(tmp_path):
     with pytest.raises(IsADirectoryError, match="is a directory"):
         write_together({tmp_path / "a.txt": "x", tmp_path / "d": "y"})
     assert not (tmp_path / "a.txt").exists()  # nothing of the set was written
+
