@@ -125,7 +125,9 @@ def test_touch_reruns_only_that_model(run):
     # every method's extraction and evaluation of good reruns, nothing of broken
     import yaml
 
-    n_methods = len(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"])
+    from swfg.harness.config import table2_methods
+
+    n_methods = len(table2_methods(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())))
     assert len([w for w in wildcards if re.search(r"method=\w+, model=good$", w)]) >= 2 * n_methods
 
 
@@ -262,7 +264,9 @@ def test_real_cad_folder_where_every_cell_succeeds(tmp_path, hexme_dir):
     status = pd.read_csv(tmp_path / "results" / "tables" / "status.csv", comment="#", keep_default_na=False)
     import yaml
 
-    n_methods = len(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["methods"])
+    from swfg.harness.config import table2_methods
+
+    n_methods = len(table2_methods(yaml.safe_load((ROOT / "config" / "config.yaml").read_text())))
     assert len(status) == 2 * n_methods and set(status.Status) == {"ok"}, status
     assert set(status.Reason) == {""}
     t2 = _table(tmp_path, "table2_distance")
