@@ -147,12 +147,12 @@ def extract_evaluate(job: dict, seen: dict | None = None) -> None:
     extract({**job, "output": {k: out[k] for k in ("wire", "obj", "record")},
              "params": {"method": p["method"]}})
     key = curves_key(out["wire"])
-    same = (seen or {}).get(key)
+    same = seen.get(key) if seen is not None and key else None
     evaluate({**job, "input": {**job["input"], "wire": out["wire"], "obj": out["obj"],
                                "record_extract": out["record"]},
               "output": {k: out[k] for k in ("metrics", "recon")},
               "params": {"evaluate": p["evaluate"], "same_as": same}})
-    if seen is not None and same is None and records.read(out["metrics"])["status"] != records.FAILED:
+    if seen is not None and key and same is None:  # evaluate raised otherwise: nothing to reuse
         seen[key] = out["metrics"]
 
 
@@ -168,9 +168,9 @@ def variant_points(job: dict) -> None:
 
     out, p, inp = job["output"], job["params"], job["input"]
     seen = {}  # curves_key -> metrics record: each distinct wireframe is evaluated once
-    if inp.get("default_wire") and records.read(inp["default_metrics"])["status"] != records.FAILED:
-        seen[curves_key(inp["default_wire"])] = inp["default_metrics"]  # the method's own run
-    seen.pop(None, None)
+    own = curves_key(inp["default_wire"]) if inp.get("default_wire") else None
+    if own and records.read(inp["default_metrics"])["status"] != records.FAILED:
+        seen[own] = inp["default_metrics"]  # the method's own run
     for i, name in enumerate(p["variants"]):
         wildcards = {"study": p["study"], "method": p["method_name"], "variant": name,
                      "model": job["wildcards"]["model"]}

@@ -15,6 +15,7 @@ DECLARED = list(config["methods"])
 # ... and Table 2's: its tables, figures, 3D pages and sweeps
 METHODS = cfg.table2_methods(config)
 PATCH_METHODS = [m for m in DECLARED if config["methods"][m]["patches"]]
+TABLE2_PATCH_METHODS = [m for m in PATCH_METHODS if m in METHODS]
 LABELS = {m: config["methods"][m].get("label", m) for m in DECLARED}
 SETTINGS = cfg.settings(config)
 JOB_SCRIPT = "../scripts/job.py"
@@ -78,7 +79,7 @@ if config["figures"]["enabled"]:
     FIGURE_FILES += expand(
         "results/figures/{kind}/{method}/{model}.png",
         kind=["search", "panel"],
-        method=[m for m in PATCH_METHODS if m in METHODS],
+        method=TABLE2_PATCH_METHODS,
         model=MODELS,
     )
 

@@ -14,7 +14,7 @@ rule tables:
     params:
         job="tables",
         methods=METHODS,
-        patch_methods=[m for m in PATCH_METHODS if m in METHODS],
+        patch_methods=TABLE2_PATCH_METHODS,
         taus=SETTINGS["metrics"]["gt_taus"],
         sharp_ratio_threshold=SETTINGS["reconstruction"]["sharp_ratio_threshold"],
         labels=LABELS,
