@@ -16,7 +16,9 @@ import textwrap
 
 import numpy as np
 
-from .render import plt, render_mesh, save_figure, patch_colors, wireframe_curves  # noqa: F401
+from .render import render_mesh, save_figure, patch_colors, wireframe_curves  # noqa: F401 (sets Agg)
+
+import matplotlib.pyplot as plt  # noqa: E402 (after swfg.render chose the Agg backend)
 
 
 def _na_axes(ax, title, reason):

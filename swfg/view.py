@@ -6,7 +6,7 @@ traces, sharp in red and the others in blue, each a single NaN-separated polylin
 thousands of curves cost two WebGL draws. Coordinates go into the page as float32 (plotly
 encodes numpy arrays as base64 typed arrays), face indices as uint16/int32 and patch labels as
 one per-face ``intensity`` with a discrete colour scale: a 52k-triangle page (the tap stand-in
-with 44 patches) is 5.9 MB, 4.8 MB of it plotly.js, and is written in about 1 s.
+with 44 patches) is 5.9 MB, 4.8 MB of it plotly.js, and is written in about 0.3 s.
 """
 from __future__ import annotations
 
@@ -59,10 +59,11 @@ def default_title(wf, name: str | None = None) -> str:
     return f"{head}: {n} curves, {n_sharp} sharp (red), {n - n_sharp} non-sharp (blue)"
 
 
-def figure(V, F, wf, labels=None, title: str | None = None, decimals: int = 5):
-    """The plotly Figure of :func:`view_html` (mesh trace, then the sharp and non-sharp lines)."""
-    import plotly.graph_objects as go
-
+def figure(V, F, wf, labels=None, title: str | None = None, decimals: int = 5) -> dict:
+    """The plotly figure of :func:`view_html` as a plain dict (a mesh trace, then the sharp and
+    the non-sharp lines). A dict, not a ``plotly.graph_objects.Figure``: building and validating
+    the Figure took ~2 s per page, ten times the rest; ``go.Figure(figure(...))`` validates it
+    (the tests do)."""
     from .mesh import Topology
 
     V = np.asarray(V, dtype=np.float64)
@@ -70,8 +71,8 @@ def figure(V, F, wf, labels=None, title: str | None = None, decimals: int = 5):
     diag = float(np.linalg.norm(V.max(0) - V.min(0))) if len(V) else 1.0
     Vr = np.round(V, decimals).astype(np.float32)
     idx = F.astype(_index_dtype(len(V)))
-    mesh = dict(x=Vr[:, 0], y=Vr[:, 1], z=Vr[:, 2], i=idx[:, 0], j=idx[:, 1], k=idx[:, 2],
-                flatshading=True, hoverinfo="skip", showlegend=True,
+    mesh = dict(type="mesh3d", x=Vr[:, 0], y=Vr[:, 1], z=Vr[:, 2], i=idx[:, 0], j=idx[:, 1],
+                k=idx[:, 2], flatshading=True, hoverinfo="skip", showlegend=True,
                 lighting=dict(ambient=0.75, diffuse=0.45, specular=0.05, roughness=0.9),
                 lightposition=dict(x=1e5, y=-1e5, z=1e5))
     if labels is None:
@@ -84,24 +85,23 @@ def figure(V, F, wf, labels=None, title: str | None = None, decimals: int = 5):
         mesh.update(intensity=labels.astype(_index_dtype(k)), intensitymode="cell",
                     colorscale=_patch_colorscale(k), cmin=-0.5, cmax=k - 0.5, showscale=False,
                     name=f"{k} patches ({len(F)} triangles)")
-    traces = [go.Mesh3d(**mesh)]
+    traces = [mesh]
     # lift the curves off the surface (see LIFT); vertex normals of the mesh itself
     Vl = V + LIFT * diag * Topology(V, F).vertex_normals if len(F) else V
     Vl = np.round(Vl, decimals)
     for sharp, colour, name in ((True, SHARP_RED, "sharp"), (False, SMOOTH_BLUE, "non-sharp")):
         curves = [c for c in wf.curves if bool(c.sharp) == sharp and len(c.vertices) >= 2]
         P = _polyline(Vl, curves)
-        traces.append(go.Scatter3d(x=P[:, 0], y=P[:, 1], z=P[:, 2], mode="lines", connectgaps=False,
-                                   line=dict(color=colour, width=4), hoverinfo="skip",
-                                   name=f"{name} curves ({len(curves)})"))
+        traces.append(dict(type="scatter3d", x=P[:, 0], y=P[:, 1], z=P[:, 2], mode="lines",
+                           connectgaps=False, line=dict(color=colour, width=4), hoverinfo="skip",
+                           name=f"{name} curves ({len(curves)})"))
     hidden = dict(visible=False, showbackground=False)
-    fig = go.Figure(traces)
-    fig.update_layout(title=dict(text=default_title(wf) if title is None else title, x=0.02, font=dict(size=14)),
-                      scene=dict(xaxis=hidden, yaxis=hidden, zaxis=hidden, aspectmode="data",
-                                 camera=dict(eye=dict(x=1.5, y=-1.5, z=0.9))),
-                      legend=dict(x=0.01, y=0.95), margin=dict(l=0, r=0, t=40, b=0),
-                      paper_bgcolor="white")
-    return fig
+    layout = dict(title=dict(text=default_title(wf) if title is None else title, x=0.02, font=dict(size=14)),
+                  scene=dict(xaxis=hidden, yaxis=hidden, zaxis=hidden, aspectmode="data",
+                             camera=dict(eye=dict(x=1.5, y=-1.5, z=0.9))),
+                  legend=dict(x=0.01, y=0.95), margin=dict(l=0, r=0, t=40, b=0),
+                  paper_bgcolor="white")
+    return dict(data=traces, layout=layout)
 
 
 def view_html(V, F, wf, out_path, labels=None, title: str | None = None, decimals: int = 5) -> Path:
@@ -111,9 +111,15 @@ def view_html(V, F, wf, out_path, labels=None, title: str | None = None, decimal
     ``labels`` (per-face patch ids) colour the mesh by patch; coordinates are rounded to
     ``decimals`` and stored as float32. plotly.js is embedded, so the page needs no network.
     """
+    import plotly.io as pio
+    from _plotly_utils.utils import to_typed_array_spec  # what plotly's validators use
+
     fig = figure(V, F, wf, labels=labels, title=title, decimals=decimals)
-    html = fig.to_html(include_plotlyjs=True, full_html=True, config={"displaylogo": False},
-                       default_width="100%", default_height="100vh")
+    # numpy arrays as base64 typed arrays (validation, skipped here, would do it)
+    fig["data"] = [{k: to_typed_array_spec(v) if isinstance(v, np.ndarray) else v for k, v in t.items()}
+                   for t in fig["data"]]
+    html = pio.to_html(fig, validate=False, include_plotlyjs=True, full_html=True,
+                       config={"displaylogo": False}, default_width="100%", default_height="100vh")
     # no body margin: the plot fills the window without scrollbars
     html = html.replace("<body>", '<body style="margin:0">', 1)
     return atomic_write(out_path, html)

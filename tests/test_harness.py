@@ -122,6 +122,33 @@ def test_aggregate_failure_stops_the_run_with_the_traceback_in_its_log(job):
     assert not Path(j["output"]["record"]).exists()  # no failure record: it is not a model's N.A.
 
 
+def test_batch_isolates_each_part(tmp_path, monkeypatch):
+    """jobs.batch (a model's pictures in one process): a part that raises and a part whose
+    upstream failed each get their own failure placeholders, and the other parts still run."""
+    from swfg.harness import jobs
+
+    monkeypatch.setitem(jobs.JOBS, "ok", Job(ok_job))
+    monkeypatch.setitem(jobs.JOBS, "boom", Job(raising_job))
+    monkeypatch.setitem(jobs.JOBS, "needs_x", Job(ok_job, upstream=("record_x",)))
+    up = tmp_path / "x.json"
+    write_json(up, {"status": "failed", "stage": "extract", "reason": "no curves"})
+    out = {k: str(tmp_path / "out" / k) for k in ("a.json", "a.ply", "b.json", "b.png", "c.json", "c.ply")}
+    parts = [{"job": "boom", "input": {}, "output": {"record": "b.json", "png": "b.png"}},
+             {"job": "needs_x", "input": {"record_x": "x"}, "output": {"record": "c.json", "blob": "c.ply"}},
+             {"job": "ok", "input": {}, "output": {"record": "a.json", "blob": "a.ply"},
+              "wildcards": {"method": "m"}}]
+    jobs.batch({"job": "batch", "wildcards": {"model": "m1"}, "input": {"x": str(up)}, "output": out,
+                "params": {"parts": parts}})
+    b = read_json(out["b.json"])
+    assert b["status"] == "failed" and "ValueError: mesh.obj" in b["reason"] and b["model"] == "m1"
+    assert Path(out["b.png"]).read_bytes()[:4] == b"\x89PNG"
+    c = read_json(out["c.json"])
+    assert c["stage"] == "upstream" and c["origin"] == "extract" and "no curves" in c["reason"]
+    assert Path(out["c.ply"]).read_bytes() == b""
+    assert read_json(out["a.json"]) == {"status": "ok", "x": 1}
+    assert Path(out["a.ply"]).read_bytes() == b"data"
+
+
 def test_jobs_table_names_library_functions():
     from swfg.harness import jobs
 

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import plotly.graph_objects as go
 import pytest
 import trimesh
 
@@ -45,7 +46,7 @@ def test_figure_traces():
     V, F = _box()
     wf = _wire(V, F)
     assert sum(c.sharp for c in wf.curves) == 12 and sum(not c.sharp for c in wf.curves) == 1
-    fig = figure(V, F, wf)
+    fig = go.Figure(figure(V, F, wf))  # validates the dict
     mesh, sharp, smooth = fig.data
     assert mesh.type == "mesh3d" and len(mesh.x) == len(V) and len(mesh.i) == len(F)
     assert np.asarray(mesh.x).dtype == np.float32 and np.asarray(mesh.i).dtype == np.uint16
@@ -68,14 +69,17 @@ def test_page_is_self_contained(tmp_path):
     assert html.lstrip().lower().startswith("<!doctype html>") and "box test page" in html
     assert "<script src=" not in html and "cdn.plot.ly/plotly" not in html
     assert "Plotly.newPlot" in html and len(html) > 4_000_000  # plotly.js itself is embedded
-    assert '"bdata"' in html  # numpy arrays as base64 typed arrays, not decimal text
+    # the six mesh arrays and the two lines' three each as base64 typed arrays, not decimal text
+    from plotly.offline import get_plotlyjs
+
+    assert html.count('"bdata"') - get_plotlyjs().count('"bdata"') == 12
 
 
 def test_patch_colours_and_bad_labels():
     V, F = _box()
     wf = _wire(V, F)
     labels = (V[F].mean(axis=1)[:, 0] > 0).astype(int)  # two patches
-    mesh = figure(V, F, wf, labels=labels).data[0]
+    mesh = go.Figure(figure(V, F, wf, labels=labels)).data[0]
     assert mesh.intensitymode == "cell" and np.array_equal(np.asarray(mesh.intensity), labels)
     assert mesh.color is None and len({c for _, c in mesh.colorscale}) == 2
     # label i sits in the middle of colour band i

@@ -318,6 +318,8 @@ TOY_SWEEP = TOY + """
 def extract_or_fail(V, F, params: ToyParams, topo) -> Wireframe:
     if params.angle_deg == 13:
         raise ValueError("toy refuses 13 degrees")
+    if params.angle_deg == 60 and len(F) > 1000:  # its own (default) run fails on the cylinder
+        raise ValueError("toy refuses its default on big meshes")
     return extract(V, F, params, topo)
 """
 
@@ -431,6 +433,15 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     # above): a wireframe of its own, evaluated
     cyl = json.loads((res / "sweeps" / "dihedral" / "angle_deg=10" / "cyl.metrics.json").read_text())
     assert "same_wireframe_as" not in cyl and cyl["hausdorff"] is not None
+    # the toy's own run failed on the cylinder: its sweep points are extracted and evaluated all
+    # the same (nothing to take an evaluation from), and the failure stays the default's
+    own = json.loads((res / "metrics" / "toy" / "cyl.json").read_text())
+    assert own["status"] == "failed" and "toy refuses its default" in own["reason"]
+    for v in ("angle_deg=45", "angle_deg=20"):
+        point = json.loads((res / "sweeps" / "toy" / v / "cyl.metrics.json").read_text())
+        assert point["status"] == "ok" and "same_wireframe_as" not in point, point
+        assert point["hausdorff"] is not None
+    assert set(s[(s.method == "toy") & (s.model == "cyl") & (s.variant == "default")].status) == {"failed"}
     t2 = _table(work, "table2_distance")
     for col in ("Dihedral curves", "Dihedral length", "Dihedral pinned", "Dihedral junctions"):
         assert t2.loc["box", col] != "N.A."

@@ -290,6 +290,39 @@ def views_index(job: dict) -> None:
                       f"{rows}</table></body></html>\n")
 
 
+def batch(job: dict) -> None:
+    """Several small jobs of one model in this one process (``params.parts``: each a job name of
+    :data:`JOBS`, its ``input`` and ``output`` as names of this job's, its ``params`` and extra
+    ``wildcards``), so that they share one interpreter start, one set of imports and the file
+    cache. Each part is isolated like a job of its own, minus the child process: a part whose
+    upstream record failed, or that raises, gets failure placeholders for its outputs with the
+    reason, and the next part runs."""
+    import traceback
+
+    def pick(names, paths):
+        return {k: [paths[n] for n in v] if isinstance(v, list) else paths[v] for k, v in names.items()}
+
+    for part in job["params"]["parts"]:
+        spec = JOBS[part["job"]]
+        sub = {"job": part["job"], "wildcards": {**job["wildcards"], **part.get("wildcards", {})},
+               "input": pick(part["input"], job["input"]), "output": pick(part["output"], job["output"]),
+               "params": part.get("params") or {}, "threads": 1}
+        up = records.first_failure({k: sub["input"][k] for k in spec.upstream if k in sub["input"]})
+        if up is not None:
+            _say(f"{part['job']} {sub['wildcards']}: upstream failed, not run: {up['reason']}")
+            placeholders.write_failure(sub, up["reason"], stage=records.UPSTREAM, origin=up["origin"])
+            continue
+        t0 = time.perf_counter()
+        try:
+            spec.run(sub)
+        except Exception as exc:  # noqa: BLE001 — one part's failure is that part's placeholder
+            traceback.print_exc()
+            _say(f"{part['job']} {sub['wildcards']} failed: {type(exc).__name__}: {exc}")
+            placeholders.write_failure(sub, f"{type(exc).__name__}: {exc}"[:2000])
+            continue
+        _say(f"{part['job']} {sub['wildcards']}: {time.perf_counter() - t0:.2f} s")
+
+
 class Job(NamedTuple):
     """One row of :data:`JOBS`: the function; ``isolated`` (per-model: a failure becomes N.A.
     records) or not (an aggregate: a failure stops the run); the ``timeouts:`` config key of its
@@ -309,6 +342,8 @@ JOBS = {
     "variant_points": Job(variant_points, upstream=("record_mesh",)),
     "collect": Job(collect, isolated=False),
     "tables": Job(tables, isolated=False),
+    # timeout: the rule's params.timeout_s (its parts' limits summed); upstream: per part
+    "batch": Job(batch, upstream=("record_mesh",)),
     "figure_search": Job(figure_search, timeout="figures", upstream=("record_extract",)),
     "figure_panel": Job(figure_panel, timeout="figures", upstream=("record_mesh", "record_extract")),
     "figure_methods": Job(figure_methods, timeout="figures", upstream=("record_mesh",)),

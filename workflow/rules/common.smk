@@ -82,6 +82,72 @@ if config["figures"]["enabled"]:
         method=TABLE2_PATCH_METHODS,
         model=MODELS,
     )
+# one method's 3D page of one model (view.smk)
+VIEW_PAGE = "results/views/{method}/{model}.html"
+
+
+# the pictures and 3D pages of one model (figures.smk; called there, once the rules it names exist)
+
+
+def model_figure_files():
+    """``(inputs, outputs, parts)`` of :rule:`model_figures`: named inputs and outputs (paths
+    with the ``{model}`` wildcard) and the parts of the job, each naming its own inputs and
+    outputs by those names (:func:`swfg.harness.jobs.batch`)."""
+    one = lambda path, m: expand(path, method=m, allow_missing=True)[0]
+    inputs = {"mesh": rules.mesh.output.mesh, "record_mesh": rules.mesh.output.record}
+    outputs, parts = {}, []
+    for m in METHODS:
+        inputs |= {f"wire_{m}": one(rules.extract.output.wire, m),
+                   f"record_extract_{m}": one(rules.extract.output.record, m),
+                   f"metrics_{m}": one(rules.evaluate.output.metrics, m)}
+        if m in PATCH_METHODS:
+            inputs |= {f"patches_{m}": one(rules.extract_with_patches.output.patches, m),
+                       f"recon_{m}": one(rules.evaluate.output.recon, m)}
+    outputs["methods"] = report(
+        "results/figures/methods/{model}.png",
+        caption="../report/fig_methods.rst",
+        category="Figures",
+        subcategory="Wireframes of all methods",
+        labels={"model": "{model}"},
+    )
+    parts.append({"job": "figure_methods", "output": {"png": "methods"},
+                  "input": {"mesh": "mesh", "record_mesh": "record_mesh",
+                            "wire": [f"wire_{m}" for m in METHODS],
+                            "metrics": [f"metrics_{m}" for m in METHODS]},
+                  "params": {"methods": METHODS, "labels": LABELS}})
+    for m in METHODS:
+        outputs[f"view_{m}"] = one(VIEW_PAGE, m)
+        parts.append({"job": "view", "wildcards": {"method": m}, "output": {"html": f"view_{m}"},
+                      "input": {"mesh": "mesh", "record_mesh": "record_mesh", "wire": f"wire_{m}",
+                                "record_extract": f"record_extract_{m}",
+                                **({"patches": f"patches_{m}"} if m in PATCH_METHODS else {})}})
+        if m not in PATCH_METHODS:
+            continue
+        outputs[f"search_{m}"] = report(
+            one("results/figures/search/{method}/{model}.png", m),
+            caption="../report/fig_search.rst",
+            category="Figures",
+            subcategory="Patch-count search (Fig. 6)",
+            labels={"model": "{model}", "method": LABELS[m]},
+        )
+        outputs[f"panel_{m}"] = report(
+            one("results/figures/panel/{method}/{model}.png", m),
+            caption="../report/fig_panel.rst",
+            category="Figures",
+            subcategory="Original, patches, wireframe, reconstruction (Fig. 14)",
+            labels={"model": "{model}", "method": LABELS[m]},
+        )
+        parts.append({"job": "figure_search", "wildcards": {"method": m},
+                      "output": {"png": f"search_{m}"},
+                      "input": {"record_extract": f"record_extract_{m}"},
+                      "params": {"paper_n": None}})
+        parts.append({"job": "figure_panel", "wildcards": {"method": m},
+                      "output": {"png": f"panel_{m}"},
+                      "input": {k: f"{k}_{m}" for k in ("patches", "wire", "record_extract",
+                                                         "recon", "metrics")}
+                               | {"mesh": "mesh", "record_mesh": "record_mesh"},
+                      "params": {"label": LABELS[m]}})
+    return inputs, outputs, parts
 
 
 # variant points (workflow/rules/variants.smk): where their files are, which jobs run them

@@ -20,6 +20,7 @@ rule extract:
         memory_limit_mb=config.get("memory_limit_mb"),
     resources:
         runtime=runtime("extract"),
+    priority: 3  # before the sweeps and figures that wait for it
     log:
         "results/logs/extract/{method}/{model}.log",
     benchmark:

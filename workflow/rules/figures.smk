@@ -1,78 +1,31 @@
-# Figures (PNG): the Fig. 6-style Hausdorff-vs-patches search curve and the Fig. 14-style panel
-# (original, patches, wireframe, reconstruction) per model for patch methods (SWFG); one panel
-# per model comparing all methods' wireframes; a bar chart of Table 2.
+# Figures (PNG) and 3D pages (HTML). Per model, one job draws everything that reads only that
+# model's Table 2 runs: the wireframes of all methods side by side, and for each method its
+# interactive 3D page (`swfg view`) and, for patch methods (SWFG), the Fig. 6-style
+# patch-count search curve and the Fig. 14-style panel (original, patches, wireframe,
+# reconstruction). One job, not one per picture: a picture is ~0.3 s of drawing, a job ~1.5 s
+# of interpreter start-up, imports and mesh reading. Each picture is failure-isolated inside the
+# job (swfg.harness.jobs.batch): a failed one is an N.A. placeholder and the others are drawn.
+# Also: a bar chart of Table 2.
 
 
-rule figure_search:
-    wildcard_constraints:
-        method=alternation(PATCH_METHODS),
+MODEL_FIGURE_INPUTS, MODEL_FIGURE_OUTPUTS, MODEL_FIGURE_PARTS = model_figure_files()
+
+
+rule model_figures:
     input:
-        record_extract=rules.extract_with_patches.output.record,
+        **MODEL_FIGURE_INPUTS,
     output:
-        png=report(
-            "results/figures/search/{method}/{model}.png",
-            caption="../report/fig_search.rst",
-            category="Figures",
-            subcategory="Patch-count search (Fig. 6)",
-            labels={"model": "{model}", "method": "{method}"},
-        ),
+        **MODEL_FIGURE_OUTPUTS,
     params:
-        job="figure_search",
-        paper_n=lambda w: cfg.paper_patches(w.model, MODELS[w.model]),
+        job="batch",
+        # the search figure marks the paper's Table 1 count for the model, where it has one
+        parts=lambda w: [p | {"params": {"paper_n": cfg.paper_patches(w.model, MODELS[w.model])}}
+                         if p["job"] == "figure_search" else p for p in MODEL_FIGURE_PARTS],
+        timeout_s=len(MODEL_FIGURE_PARTS) * config["timeouts"]["figures"],
     log:
-        "results/logs/figures/search/{method}/{model}.log",
-    script:
-        JOB_SCRIPT
-
-
-rule figure_panel:
-    wildcard_constraints:
-        method=alternation(PATCH_METHODS),
-    input:
-        mesh=rules.mesh.output.mesh,
-        record_mesh=rules.mesh.output.record,
-        patches=rules.extract_with_patches.output.patches,
-        wire=rules.extract_with_patches.output.wire,
-        record_extract=rules.extract_with_patches.output.record,
-        recon=rules.evaluate.output.recon,
-        metrics=rules.evaluate.output.metrics,
-    output:
-        png=report(
-            "results/figures/panel/{method}/{model}.png",
-            caption="../report/fig_panel.rst",
-            category="Figures",
-            subcategory="Original, patches, wireframe, reconstruction (Fig. 14)",
-            labels={"model": "{model}", "method": "{method}"},
-        ),
-    params:
-        job="figure_panel",
-        label=lambda w: LABELS[w.method],
-    log:
-        "results/logs/figures/panel/{method}/{model}.log",
-    script:
-        JOB_SCRIPT
-
-
-rule figure_methods:
-    input:
-        mesh=rules.mesh.output.mesh,
-        record_mesh=rules.mesh.output.record,
-        wire=expand(rules.extract.output.wire, method=METHODS, allow_missing=True),
-        metrics=expand(rules.evaluate.output.metrics, method=METHODS, allow_missing=True),
-    output:
-        png=report(
-            "results/figures/methods/{model}.png",
-            caption="../report/fig_methods.rst",
-            category="Figures",
-            subcategory="Wireframes of all methods",
-            labels={"model": "{model}"},
-        ),
-    params:
-        job="figure_methods",
-        methods=METHODS,
-        labels=LABELS,
-    log:
-        "results/logs/figures/methods/{model}.log",
+        "results/logs/figures/{model}.log",
+    benchmark:
+        "results/benchmarks/figures/{model}.tsv"
     script:
         JOB_SCRIPT
 

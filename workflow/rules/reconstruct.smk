@@ -18,7 +18,13 @@ rule evaluate:
         job="evaluate",
         evaluate=cfg.evaluate_params(config),
         memory_limit_mb=config.get("memory_limit_mb"),
-    threads: 2  # the two Hausdorff directions are measured in parallel
+    # one Hausdorff direction after the other: a run has many jobs to fill the cores, and two
+    # threads held both cores through the single-threaded load and reconstruction and the
+    # shorter direction's wait. Rerunning one model, `--set-threads evaluate=2` measures the
+    # directions in parallel (same numbers, tested).
+    threads: 1
+    # the Table 2 runs first: they unlock the sweeps (which reuse their evaluations)
+    priority: 3
     resources:
         runtime=runtime("evaluate"),
     log:

@@ -44,6 +44,9 @@ for _study, _method, _models, _vs in variant_groups():
         # one Hausdorff direction after the other (identical numbers, tested): two jobs run
         # side by side instead
         threads: 1
+        # the longest jobs (a far-off point's MeshLab distances take minutes): before the
+        # pictures, which fill the cores at the end
+        priority: 2
         resources:
             runtime=len(_vs) * (runtime("extract") + runtime("evaluate")),
         log:
