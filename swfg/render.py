@@ -5,9 +5,9 @@ together by depth and drawn back to front, so curves are hidden where the surfac
 them (mplot3d depth-sorts each collection on its own, so curves drawn over a mesh there show
 through it). Everything is one artist (:class:`_DepthSorted`) of triangles — a curve segment is
 a quad of two, as wide on the page as a line of that width — which Agg fills in a single call
-(``draw_gouraud_triangles``, a constant colour per triangle): a 50k-triangle picture draws in
-~0.2 s, where one ``Path`` per triangle in a ``PolyCollection`` took ~0.8 s and most of a figure
-job's time.
+(``draw_gouraud_triangles``, a constant colour per triangle): a 50k-triangle picture takes
+~0.2 s CPU, where one ``Path`` per triangle in a ``PolyCollection`` took ~1 s and most of a
+figure job's time.
 """
 from __future__ import annotations
 

@@ -433,14 +433,16 @@ def test_sweeps_fill_summary_and_table2_budget(sweep_dir):
     # above): a wireframe of its own, evaluated
     cyl = json.loads((res / "sweeps" / "dihedral" / "angle_deg=10" / "cyl.metrics.json").read_text())
     assert "same_wireframe_as" not in cyl and cyl["hausdorff"] is not None
-    # the toy's own run failed on the cylinder: its sweep points are extracted and evaluated all
-    # the same (nothing to take an evaluation from), and the failure stays the default's
+    # the toy's own run failed on the cylinder: its first point is extracted and evaluated all
+    # the same (nothing to take an evaluation from; the failure stays the default's), and the
+    # next point, the same rims at 20° as at 45°, takes that point's evaluation
     own = json.loads((res / "metrics" / "toy" / "cyl.json").read_text())
     assert own["status"] == "failed" and "toy refuses its default" in own["reason"]
-    for v in ("angle_deg=45", "angle_deg=20"):
-        point = json.loads((res / "sweeps" / "toy" / v / "cyl.metrics.json").read_text())
-        assert point["status"] == "ok" and "same_wireframe_as" not in point, point
-        assert point["hausdorff"] is not None
+    first, second = (json.loads((res / "sweeps" / "toy" / v / "cyl.metrics.json").read_text())
+                     for v in ("angle_deg=45", "angle_deg=20"))
+    assert first["status"] == "ok" and "same_wireframe_as" not in first, first
+    assert second["same_wireframe_as"] == "results/sweeps/toy/angle_deg=45/cyl.metrics.json", second
+    assert second["hausdorff"] == first["hausdorff"] is not None
     assert set(s[(s.method == "toy") & (s.model == "cyl") & (s.variant == "default")].status) == {"failed"}
     t2 = _table(work, "table2_distance")
     for col in ("Dihedral curves", "Dihedral length", "Dihedral pinned", "Dihedral junctions"):
