@@ -648,25 +648,120 @@ def split_labels(topo: Topology, labels, r: int, max_iter: int = 10, scratch=Non
     ``scratch`` as in :func:`restrict`.
 
     Seeds: the region's best and worst faces against its proxy. Both halves are connected (they
-    are flooded from one seed each inside the connected region).
+    are flooded from one seed each inside the connected region). The 2-proxy VSA runs in one
+    numba call (:func:`_split2`): the search splits ~60 small patches per candidate, and the
+    Python around each flood and refit cost ~1 ms per split, 4x the work itself.
     """
     idx = np.flatnonzero(labels == r)
     if len(idx) < 2:
         return labels.copy()
     sub = restrict(topo, idx, scratch)  # flooding the region alone costs O(|region|), not O(m)
-    zero = np.zeros(len(idx), dtype=np.int64)
-    err = _q(face_errors(sub, zero, fit_proxies(sub, zero, 1)), quantum(sub)[0])
-    a, b = int(np.argmin(err)), int(np.argmax(err))
-    if a == b:
-        b = 1 - a
-    seeds = np.array([a, b])
-    lab = flood(sub, seeds, sub.face_normals[seeds])
+    qf, qe = quantum(sub)
+    lab = _split2(sub.face_normals, sub.face_areas, sub.face_neighbors.astype(np.int32), max_iter, 1e-4, qf, qe)
     if (lab < 0).any():
         raise ValueError(f"split: patch {r} is not edge-connected")
-    lab, _, _ = lloyd(sub, lab, fit_proxies(sub, lab, 2), max_iter=max_iter, tol=1e-4)
     out = labels.copy()
     out[idx] = np.where(lab == 0, r, labels.max() + 1)
     return out
+
+
+@njit(cache=True)
+def _pairwise_sum(a, lo, n):
+    """``a[lo:lo + n].sum()`` with numpy's pairwise summation (the same additions in the same
+    order, so the same bits as ``np.sum`` on a contiguous float64 array)."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+        r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+        i = 8
+        while i < n - (n % 8):
+            r0 += a[lo + i]
+            r1 += a[lo + i + 1]
+            r2 += a[lo + i + 2]
+            r3 += a[lo + i + 3]
+            r4 += a[lo + i + 4]
+            r5 += a[lo + i + 5]
+            r6 += a[lo + i + 6]
+            r7 += a[lo + i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[lo + i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise_sum(a, lo, n2) + _pairwise_sum(a, lo + n2, n - n2)
+
+
+@njit(cache=True)
+def _fit_k(labels, normals, areas, k, qf):
+    """:func:`fit_proxies` in numba (same operations in the same order; ``qf`` the face
+    quantum of the weak-region fallback)."""
+    S, A = _region_sums(labels, normals, areas, k)
+    P = np.empty((k, 3))
+    for l in range(k):
+        nrm = np.sqrt((S[l, 0] * S[l, 0] + S[l, 1] * S[l, 1]) + S[l, 2] * S[l, 2])
+        if nrm <= 1e-9 * max(A[l], 1e-300):  # cancelling normals: the largest face's normal
+            best, arg = -np.inf, 0
+            for f in range(labels.shape[0]):
+                if labels[f] == l:
+                    qa = np.round(areas[f] / qf) * qf
+                    if qa > best:
+                        best, arg = qa, f
+            P[l, 0], P[l, 1], P[l, 2] = normals[arg, 0], normals[arg, 1], normals[arg, 2]
+        else:
+            P[l, 0], P[l, 1], P[l, 2] = S[l, 0] / nrm, S[l, 1] / nrm, S[l, 2] / nrm
+    return P
+
+
+@njit(cache=True)
+def _split2(normals, areas, nbr, max_iter, tol, qf, qe):
+    """The 2-proxy VSA of :func:`split_labels` on a region given as its own mesh (``nbr``:
+    int32 local neighbours, -1 outside; ``qf``, ``qe``: its :func:`quantum`): seeds at the best
+    and worst face against the region's proxy, flood, then :func:`lloyd` with the same steps,
+    tie rules and stop tests. Returns (m,) labels 0/1 (-1 where no seed reached)."""
+    m = normals.shape[0]
+    zero = np.zeros(m, np.int64)
+    err = _face_errors(zero, normals, areas, _fit_k(zero, normals, areas, 1, qf))
+    a, b, lo, hi = 0, 0, np.inf, -np.inf
+    for f in range(m):
+        e = np.round(err[f] / qf) * qf
+        if e < lo:
+            lo, a = e, f
+        if e > hi:
+            hi, b = e, f
+    if a == b:
+        b = 1 - a
+    geo = np.empty((m, 4))
+    geo[:, :3] = normals
+    geo[:, 3] = areas
+    order = np.arange(m)
+    seeds = np.array([a, b], np.int64)
+    P = np.empty((2, 3))
+    P[0], P[1] = normals[a], normals[b]
+    lab = _flood(seeds, P, geo, nbr, order, np.full(m, -1, np.int64), qf, 1)
+    for f in range(m):
+        if lab[f] < 0:
+            return lab
+    P = _fit_k(lab, normals, areas, 2, qf)
+    e = _pairwise_sum(_face_errors(lab, normals, areas, P), 0, m)
+    for _ in range(max_iter):  # lloyd()
+        seeds = _best_faces(lab, normals, areas, P, qf)
+        new = _flood(seeds, P, geo, nbr, order, np.full(m, -1, np.int64), qf, 1)
+        P2 = _fit_k(new, normals, areas, 2, qf)
+        e_new = _pairwise_sum(_face_errors(new, normals, areas, P2), 0, m)
+        if np.round(e_new / qe) * qe > np.round(e / qe) * qe:
+            break
+        lab, P = new, P2
+        if np.round(e / qe) * qe <= 0 or np.round((e - e_new) / qe) * qe <= np.round(tol * e / qe) * qe:
+            break
+        e = e_new
+    return lab
 
 
 def teleport(topo: Topology, labels, proxies, max_iter=30, tol=1e-4):
