@@ -79,7 +79,18 @@ class CrestLine:
 
 
 def _edge_crossings(topo, curv, kind, edge_mask):
-    """Crossing parameter ``lam`` (NaN where none) per edge for one kind."""
+    """Crossing parameter ``lam`` (NaN where none) per edge for one kind, and the curvature ``k``
+    of that kind. The crossings of the whole mesh are kept on ``curv`` (they depend on the
+    curvature alone; the search traces every candidate's patch interiors with the same one)."""
+    memo = curv.__dict__.setdefault("_edge_crossings", {})
+    if kind not in memo:
+        memo[kind] = _all_edge_crossings(topo, curv, kind)
+    lam, k = memo[kind]
+    return np.where(edge_mask, lam, np.nan), k
+
+
+def _all_edge_crossings(topo, curv, kind):
+    """:func:`_edge_crossings` on every edge."""
     a, b = topo.edges[:, 0], topo.edges[:, 1]
     if kind == "ridge":
         k, t, e = curv.k_max, curv.t_max, curv.e_max
@@ -102,7 +113,7 @@ def _edge_crossings(topo, curv, kind, edge_mask):
     tbar = t[a] + t[b] * flip[:, None]
     d = topo.V[b] - topo.V[a]
     slope = (eb - ea) * np.einsum("ij,ij->i", d, tbar)
-    hit = edge_mask & ok[a] & ok[b] & (ea * eb < 0) & (slope * want > 0)
+    hit = ok[a] & ok[b] & (ea * eb < 0) & (slope * want > 0)
     lam = np.full(len(a), np.nan)
     lam[hit] = ea[hit] / (ea[hit] - eb[hit])
     return lam, k
