@@ -200,18 +200,24 @@ def crest_lines(topo, curv, faces=None, kinds=KINDS, labels=None) -> list[CrestL
         has = ~np.isnan(lam)
         if not has.any():
             continue
-        l = np.where(has, lam, 0.0)
-        # node attributes: edge crossings (ids 0..ne-1) then face centroids (ne + face)
-        P_e = V[E[:, 0]] + l[:, None] * (V[E[:, 1]] - V[E[:, 0]])
-        K_e = (1 - l) * k[E[:, 0]] + l * k[E[:, 1]]
-        C_e = (1 - l) * cr[E[:, 0]] + l * cr[E[:, 1]]
-        S_e = np.where(l < 0.5, E[:, 0], E[:, 1])  # snapped vertex
+        # node ids: edge crossings 0..ne-1, face centroids ne + face, and with ``cut`` one node
+        # per side of a cut edge, ne + m + 2 * edge + side. Attributes are made only for the
+        # nodes the segments use (at 1M faces a few percent of the 2.5M ids: dense node arrays
+        # cost ~100 MB and ~2 s there), with the same per-element arithmetic as dense arrays.
+        he = np.flatnonzero(has)
+        pos = np.full(ne, -1, dtype=np.int64)
+        pos[he] = np.arange(len(he))
+        l, a, b = lam[he], E[he, 0], E[he, 1]
+        P_e = V[a] + l[:, None] * (V[b] - V[a])
+        K_e = (1 - l) * k[a] + l * k[b]
+        C_e = (1 - l) * cr[a] + l * cr[b]
+        S_e = np.where(l < 0.5, a, b)  # snapped vertex
         hf = has[fe] & fmask[:, None]
         nf = hf.sum(axis=1)
         two = np.flatnonzero(nf == 2)
         three = np.flatnonzero(nf == 3)
         # node of each face-edge slot: the edge's crossing, or one per side of an edge between
-        # two labels (so lines stop at patch boundaries): ne + m + 2 * edge + side
+        # two labels (so lines stop at patch boundaries)
         slot = fe
         if cut is not None:
             side = (topo.edge_faces[fe] == np.arange(m)[:, None, None])[..., 1]
@@ -222,22 +228,21 @@ def crest_lines(topo, curv, faces=None, kinds=KINDS, labels=None) -> list[CrestL
         segs = np.concatenate([sel] + [np.stack([slot[three, i], c_id], axis=1) for i in range(3)])
         if len(segs) == 0:
             continue
-        n_nodes = ne + m + (2 * ne if cut is not None else 0)
-        P = np.zeros((n_nodes, 3))
-        K = np.zeros(n_nodes)
-        C = np.zeros(n_nodes)
-        S = np.zeros(n_nodes, dtype=np.int64)
-        P[:ne], K[:ne], C[:ne], S[:ne] = P_e, K_e, C_e, S_e
-        if cut is not None:
-            P[ne + m:] = np.repeat(P_e, 2, axis=0)
-            K[ne + m:], C[ne + m:], S[ne + m:] = (np.repeat(a, 2) for a in (K_e, C_e, S_e))
+        # the used nodes renumbered in increasing id order: graph.chains orders its output by id,
+        # so the chains come out as they would on the global ids
+        used = graph.unique_keys(segs.ravel())
+        segs = np.searchsorted(used, segs)
+        on_edge = np.where(used < ne, used, (used - ne - m) // 2)  # the edge of an edge or side node
+        row = pos[np.where(used < ne + m, np.minimum(used, ne - 1), on_edge)]
+        P, K, C, S = P_e[row], K_e[row], C_e[row], S_e[row]
         if len(three):
-            P[c_id] = P_e[fe[three]].mean(axis=1)
-            K[c_id] = K_e[fe[three]].mean(axis=1)
-            C[c_id] = C_e[fe[three]].mean(axis=1)
+            at = np.searchsorted(used, c_id)
+            P[at] = P_e[pos[fe[three]]].mean(axis=1)
+            K[at] = K_e[pos[fe[three]]].mean(axis=1)
+            C[at] = C_e[pos[fe[three]]].mean(axis=1)
             tri = topo.F[three]
-            dist = np.linalg.norm(V[tri] - P[c_id][:, None, :], axis=2)
-            S[c_id] = tri[np.arange(len(three)), np.argmin(dist, axis=1)]
+            dist = np.linalg.norm(V[tri] - P[at][:, None, :], axis=2)
+            S[at] = tri[np.arange(len(three)), np.argmin(dist, axis=1)]
         for nodes, closed in graph.chains(segs):
             pts = P[nodes]
             ds = np.linalg.norm(np.diff(pts, axis=0), axis=1)
