@@ -5,8 +5,9 @@ loops and ground-truth curves all become vertex chains through :func:`chains`.
 """
 from __future__ import annotations
 
+import sys
+
 import numpy as np
-import scipy.sparse as sp
 
 
 def unique_edges(edges: np.ndarray) -> np.ndarray:
@@ -49,32 +50,42 @@ def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
     if len(e) == 0:
         return []
     n = int(e.max()) + 1
-    adj = sp.coo_matrix((np.ones(2 * len(e)), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])),
-                        shape=(n, n)).tocsr()
-    indptr, nbr = adj.indptr, adj.indices
+    # symmetric adjacency in CSR form, each row's neighbours sorted (e is unique: no duplicates)
+    src, dst = np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]]
+    order = np.lexsort((dst, src))
+    nbr = dst[order]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
     deg = np.diff(indptr)
     is_node = (deg != 2) & (deg > 0)
     if breaks is not None:
         b = np.asarray(list(breaks), dtype=np.int64)
         b = b[(b >= 0) & (b < n)]
         is_node[b[deg[b] > 0]] = True
-    # visited flag per CSR slot (directed half-edge); mark both directions as a walk passes.
-    used = np.zeros(len(nbr), dtype=bool)
+    if "numba" in sys.modules:  # an extraction (VSA loaded it): the walk in numba
+        from .graph_walk import walk_all
 
-    def slot(a, b):
-        lo, hi = indptr[a], indptr[a + 1]
-        return lo + int(np.searchsorted(nbr[lo:hi], b))
+        flat, starts, closed = walk_all(indptr, nbr, is_node, deg)
+        return [(flat[starts[i]:starts[i + 1]], bool(closed[i])) for i in range(len(closed))]
+    return _walk_all(indptr, nbr, is_node, deg)
+
+
+def _walk_all(indptr, nbr, is_node, deg) -> list[tuple[np.ndarray, bool]]:
+    """:func:`swfg.graph_walk.walk_all` in Python, as a list of ``(vertices, closed)``: for the
+    processes that never load numba (mesh validation, evaluation, tables), where importing it
+    would cost ~76 MB and ~1 s; about 3 µs per chain vertex. Same chains (tested)."""
+    used = np.zeros(len(nbr), dtype=bool)
 
     def walk(start, first_slot):
         path = [start]
         prev, cur, s = start, int(nbr[first_slot]), first_slot
         while True:
             used[s] = True
-            used[slot(cur, prev)] = True
+            lo, hi = indptr[cur], indptr[cur + 1]
+            used[lo + int(np.searchsorted(nbr[lo:hi], prev))] = True  # the same edge seen from cur
             path.append(cur)
             if is_node[cur]:
                 break
-            lo, hi = indptr[cur], indptr[cur + 1]
             nxt = lo if not used[lo] else lo + 1  # degree-2 vertex: take the other slot
             if nxt >= hi or used[nxt]:
                 break  # closed a cycle back to its start
@@ -87,12 +98,9 @@ def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
             if not used[s]:
                 p = walk(int(v), s)
                 out.append((p, bool(p[0] == p[-1] and len(p) > 2)))
-    # what is left are cycles of degree-2 vertices
-    for v in np.flatnonzero(deg == 2):
-        lo = indptr[v]
-        if not used[lo]:
-            p = walk(int(v), lo)
-            out.append((p, True))
+    for v in np.flatnonzero(deg == 2):  # what is left are cycles of degree-2 vertices
+        if not used[indptr[v]]:
+            out.append((walk(int(v), indptr[v]), True))
     return out
 
 

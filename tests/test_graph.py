@@ -48,3 +48,32 @@ def test_chains_partition_the_edge_set(edges):
         assert all(deg[u] == 2 for u in v[1:-1])
         if closed:
             assert v[0] == v[-1]
+
+
+def test_numba_walk_equals_python_walk(monkeypatch):
+    """chains() walks in numba once numba is loaded (an extraction) and in Python otherwise
+    (mesh validation, evaluation): the same chains in the same order, random graphs, cycles
+    and breaks included."""
+    import sys
+
+    import numba  # noqa: F401  (the numba path needs it loaded)
+
+    rng = np.random.default_rng(0)
+    for trial in range(200):
+        n = int(rng.integers(2, 300))
+        if trial % 3 == 0:  # a long path or cycle plus a few extra edges
+            perm = rng.permutation(n)
+            e = np.c_[perm[:-1], perm[1:]]
+            if trial % 2:
+                e = np.r_[e, [[perm[-1], perm[0]]]]
+            e = np.r_[e, rng.integers(0, n, (int(rng.integers(0, 5)), 2))]
+        else:
+            e = rng.integers(0, n, (int(rng.integers(1, 3 * n)), 2))
+        breaks = rng.integers(0, n, int(rng.integers(0, 4))) if trial % 4 == 0 else None
+        fast = chains(e, breaks)
+        with monkeypatch.context() as m:
+            m.delitem(sys.modules, "numba")
+            slow = chains(e, breaks)
+        assert len(fast) == len(slow)
+        for (a, ca), (b, cb) in zip(fast, slow):
+            assert np.array_equal(a, b) and ca == cb
