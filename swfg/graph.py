@@ -119,10 +119,12 @@ def unique_keys(keys: np.ndarray, return_inverse: bool = False):
     keys = np.asarray(keys).ravel()
     if not return_inverse:
         s = np.sort(keys)
-        return s[np.r_[True, s[1:] != s[:-1]]] if len(s) else s
+        # np.concatenate, not np.r_ (~20 µs of Python per call; VSA's post-processing calls this
+        # a few hundred times per search candidate)
+        return s[np.concatenate(([True], s[1:] != s[:-1]))] if len(s) else s
     order = np.argsort(keys)  # any order of equal keys gives the same inverse
     s = keys[order]
-    first = np.r_[True, s[1:] != s[:-1]] if len(s) else np.zeros(0, dtype=bool)
+    first = np.concatenate(([True], s[1:] != s[:-1])) if len(s) else np.zeros(0, dtype=bool)
     inverse = np.empty(len(keys), dtype=np.int64)
     inverse[order] = np.cumsum(first) - 1
     return s[first], inverse

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .graph import unique_keys
 from .mesh import Topology
 from .params import check, is_number
 from .vsa import VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency, split_labels, vsa
@@ -176,9 +177,18 @@ def _moved(topo: Topology, labels, nl, move) -> np.ndarray:
     the faces whose ``(label, nl row)`` changed: ``move`` and those neighbours (sorted, unique)."""
     nb = topo.face_neighbors
     rows = nb[move].ravel()
-    rows = np.unique(rows[rows >= 0])
+    rows = unique_keys(rows[rows >= 0])
     nl[rows] = np.where(nb[rows] >= 0, labels[np.maximum(nb[rows], 0)], -1)
-    return np.union1d(rows, move)
+    return unique_keys(np.concatenate([rows, move]))
+
+
+def _csr_rows(A, rows):
+    """``(indices, starts)`` of the rows ``rows`` of the CSR matrix ``A``, concatenated: what
+    ``A[rows]`` holds, without scipy's fancy indexing (~0.15 ms a call, twice a round)."""
+    lo = A.indptr[rows]
+    cnt = A.indptr[rows + 1] - lo
+    starts = np.cumsum(cnt) - cnt
+    return A.indices[np.repeat(lo - starts, cnt) + np.arange(int(cnt.sum()))], starts
 
 
 def _safe_to_leave(topo: Topology, labels, nl, idx) -> np.ndarray:
@@ -196,9 +206,8 @@ def _safe_to_leave(topo: Topology, labels, nl, idx) -> np.ndarray:
         # edge j of a face is (F[j], F[j+1]); the edge that is not own is opposite vertex j+2
         odd = np.argmin(own[two], axis=1)
         v = topo.F[idx[two], (odd + 2) % 3]
-        vf = topo.vertex_faces.tocsr()[v]  # every vertex has a face (validated meshes)
-        lab = labels[vf.indices]
-        start = vf.indptr[:-1]
+        faces, start = _csr_rows(topo.vertex_faces, v)  # every vertex has a face (validated meshes)
+        lab = labels[faces]
         uniform = np.minimum.reduceat(lab, start) == np.maximum.reduceat(lab, start)
         on_boundary = np.zeros(len(topo.V), dtype=bool)
         on_boundary[topo.edges[topo.boundary_edges].ravel()] = True
@@ -260,8 +269,9 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
         pos = np.searchsorted(idx, move)
         labels[move] = nli[pos, j[pos]]  # labels is this function's own array (compact's)
         _moved(topo, labels, nl, move)
-        near = np.unique(vf[topo.F[move].ravel()].indices)
-        active = np.union1d(near, np.setdiff1d(idx[sel], move))
+        near = _csr_rows(vf, topo.F[move].ravel())[0]
+        left = idx[sel][~np.isin(idx[sel], move)]  # idx is sorted and unique: setdiff1d's result
+        active = unique_keys(np.concatenate([near, left]))
     return compact(labels)
 
 
@@ -318,7 +328,7 @@ def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_ang
         np.subtract.at(size, labels[move], 1)
         labels[move] = target[np.searchsorted(idx, move)]
         np.add.at(size, labels[move], 1)
-        idx = np.union1d(_moved(topo, labels, nl, move), idx[sel])
+        idx = unique_keys(np.concatenate([_moved(topo, labels, nl, move), idx[sel]]))
     return compact(labels)
 
 
