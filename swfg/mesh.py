@@ -284,7 +284,12 @@ def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: boo
         V0, F0 = V, F
         V, F, report = _repair(V0, F0, dict(report))
         if len(F) == 0:
-            raise MeshError(name, "empty mesh (every face is degenerate)")
+            # not "empty": the file has faces, and a few far-off vertices (a corrupted
+            # coordinate) make every other face degenerate at the bounding box's scale
+            extent = float(np.ptp(V0, axis=0).max()) if len(V0) else 0.0
+            raise MeshError(name, f"all {len(F0)} faces are degenerate (zero area, or collapsed at the "
+                                  f"scale of the bounding box, largest extent {extent:.3g}: vertices far "
+                                  f"from the others?)")
         if report["merged_vertices"] and (Topology(V, F).edge_face_count > 2).any():
             # Coincident vertices of separate parts that touch (a CAD assembly, say): merging them
             # would glue the parts along non-manifold edges, so keep them apart if that is manifold.

@@ -215,6 +215,19 @@ def test_truncated_or_corrupted_files_give_mesh_or_mesherror(tmp_path_factory, n
     assert rep["n_faces"] == len(F) and rep["n_vertices"] == len(V)
 
 
+def test_one_far_vertex_is_not_called_an_empty_mesh(tmp_path):
+    """The case hypothesis found: one byte of a binary STL's first vertex overwritten puts that
+    vertex ~1e14 away, and every face is then degenerate at the bounding box's scale."""
+    blob = bytearray(VALID_FILES["bin.stl"])
+    blob[131] = 87  # the high byte of the first triangle's third vertex's z (float32)
+    p = tmp_path / "bin.stl"
+    p.write_bytes(bytes(blob))
+    with pytest.raises(MeshError) as info:
+        load_mesh(p)
+    msg = str(info.value)
+    assert msg.startswith(f"{p}: all ") and "degenerate" in msg and "far" in msg and "empty" not in msg
+
+
 def test_missing_and_unsupported_files(tmp_path):
     with pytest.raises(MeshError, match="no such file"):
         load_mesh(tmp_path / "nope.ply")
