@@ -377,7 +377,8 @@ def collapsed_components(V, F, topo: Topology) -> list[tuple[int, float]]:
     encloses no volume: ``(component, isoperimetric ratio)`` for each.
 
     A wireframe that pins a closed component only along one planar loop (the tap's rim, one face
-    of a cube) makes the fair surface fold onto that loop's disc from both sides: the paper's
+    of a cube) or one straight edge makes the fair surface fold onto that loop's disc from both
+    sides, or onto the edge: the paper's
     "the reconstruction process would diverge and no meaningful results can be obtained". Such a
     surface is N.A.; measuring it would also be meaningless (and MeshLab's grid search over a
     flat, overlapping target takes minutes). Uses connectivity and the reconstruction only.
@@ -389,5 +390,8 @@ def collapsed_components(V, F, topo: Topology) -> list[tuple[int, float]]:
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
     vol = np.bincount(comp, weights=np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0, minlength=n_comp)
     area = np.bincount(comp, weights=0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1), minlength=n_comp)
+    # the larger of the surfaced and the input area: pinned along one straight line, the surface
+    # collapses onto that line and its own area vanishes with its volume (0/0: any ratio)
+    area = np.maximum(area, np.bincount(comp, weights=topo.face_areas, minlength=n_comp))
     q = 36.0 * np.pi * vol**2 / np.maximum(area, 1e-300) ** 3
     return [(int(k), float(q[k])) for k in np.flatnonzero(closed & (q < COLLAPSE_RATIO))]

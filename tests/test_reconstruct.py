@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import trimesh
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from swfg.mesh import Topology, validate
@@ -329,6 +329,7 @@ def test_curve_off_mesh_edges_raises():
 
 @settings(max_examples=25, deadline=None)
 @given(st.lists(st.booleans(), min_size=12, max_size=12), st.sampled_from(["cycles", "smooth"]))
+@example([False] * 10 + [True, False], "cycles")  # one straight edge: the surface collapses onto it
 def test_any_subset_of_cube_curves_gives_surface_through_its_curves_or_na(keep, method):
     V, F = box_mesh(2)
     wf, topo = sharp_wireframe(V, F)
