@@ -9,6 +9,7 @@
 """
 from __future__ import annotations
 
+import os
 import resource
 import sys
 import time
@@ -132,6 +133,72 @@ def _spatial_mesh(V, F):
     return V[order], Fr[np.argsort(Fr[:, 0], kind="stable")]
 
 
+#: samples per direction beyond which :func:`surface_distance` stops adding samples with the face
+#: count (``samples_per_face`` × faces up to 300k faces at 10 per face; this many beyond). A
+#: protocol choice for large meshes (README, "Hausdorff / RMS"): MeshLab measures ~2.5-3 µs per
+#: sample, so 10 per face at 1M faces is 10M samples and 30 CPU-s per direction; at 3M the
+#: face samples of a 1M-face mesh are still 1.25 per face (vertices all, edges 0.8 each).
+MAX_SAMPLES = 3_000_000
+
+
+def sample_count(m_a: int, m_b: int, samples_per_face: float = 10, max_samples: int | None = MAX_SAMPLES) -> int:
+    """Samples per direction for meshes of ``m_a`` and ``m_b`` faces: ``ceil(samples_per_face ×
+    max(m_a, m_b))``, at most ``max_samples`` (None: no cap). :func:`sample_surface` raises it to
+    the sampled mesh's vertex count."""
+    n = int(np.ceil(samples_per_face * max(m_a, m_b)))
+    return n if max_samples is None else min(n, int(max_samples))
+
+
+class _MeshLab:
+    """One direction's MeshLab session: the target surface and the sample cloud are handed over
+    separately, each as soon as it is known (the cloud's first chunk may go first)."""
+
+    def __init__(self):
+        import pymeshlab
+
+        self.pml, self.ms, self.target, self.P, self.first = pymeshlab, pymeshlab.MeshSet(), None, None, None
+
+    def set_target(self, V, F):
+        """The surface measured against, renumbered along a space-filling curve (:func:`_spatial_mesh`)."""
+        V, F = _spatial_mesh(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
+        self.ms.add_mesh(self.pml.Mesh(vertex_matrix=np.ascontiguousarray(V, dtype=np.float64),
+                                       face_matrix=np.ascontiguousarray(F, dtype=np.int32)))
+        self.target = self.ms.current_mesh_id()
+
+    def set_cloud(self, P, chunk: int = MESHLAB_CHUNK):
+        """The samples (k, 3); their first ``chunk`` go to MeshLab now."""
+        self.P, self.chunk = P, chunk
+        self.first = self._add(0)
+
+    def _add(self, s0):
+        self.ms.add_mesh(self.pml.Mesh(vertex_matrix=np.ascontiguousarray(self.P[s0:s0 + self.chunk])))
+        return self.ms.current_mesh_id()
+
+    def measure(self, maxdist):
+        """(max, mean, RMS, k) of every sample's distance to the target, chunk by chunk."""
+        P, chunk = self.P, self.chunk
+        h, s1, s2, n = 0.0, 0.0, 0.0, 0
+        for s0 in range(0, len(P), chunk):
+            mid = self.first if s0 == 0 else self._add(s0)
+            k = min(chunk, len(P) - s0)
+            # samplenum >= the cloud's vertex count makes MeshLab take every vertex (no random
+            # subset), so the result depends only on our seeded samples.
+            r = self.ms.get_hausdorff_distance(sampledmesh=mid, targetmesh=self.target, savesample=False,
+                                               samplevert=True, sampleedge=False, samplefauxedge=False,
+                                               sampleface=False, samplenum=k,
+                                               maxdist=self.pml.PureValue(maxdist))
+            if int(r["n_samples"]) != k:
+                raise RuntimeError(f"pymeshlab measured {r['n_samples']} of {k} samples "
+                                   f"(maxdist {maxdist} clipped some)")
+            self.ms.set_current_mesh(mid)
+            self.ms.delete_current_mesh()
+            # pool the chunks: max of maxima, sample-weighted mean and mean square
+            h, s1, s2, n = max(h, float(r["max"])), s1 + k * float(r["mean"]), s2 + k * float(r["RMS"]) ** 2, n + k
+        if n == len(P) <= chunk:  # one call: MeshLab's own numbers, unchanged by the pooling
+            return h, float(r["mean"]), float(r["RMS"]), n
+        return h, s1 / n, float(np.sqrt(s2 / n)), n
+
+
 def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
     """Distances of the points ``P`` (k, 3) to the surface ``(V, F)`` by MeshLab, in chunks of
     ``chunk`` points: (max, mean, RMS, k).
@@ -140,31 +207,10 @@ def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
     renumbered so here): MeshLab's grid queries for consecutive points then hit the same cells.
     10M samples at 1M faces took 2.5 µs each in spatial order, 4.6 µs in vertex / edge / face id
     order and 12 µs shuffled."""
-    import pymeshlab
-
-    V, F = _spatial_mesh(np.asarray(V, dtype=np.float64), np.asarray(F, dtype=np.int64))
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=np.ascontiguousarray(V, dtype=np.float64),
-                               face_matrix=np.ascontiguousarray(F, dtype=np.int32)))
-    h, s1, s2, n = 0.0, 0.0, 0.0, 0
-    for s0 in range(0, len(P), chunk):
-        Pk = np.ascontiguousarray(P[s0:s0 + chunk])
-        ms.add_mesh(pymeshlab.Mesh(vertex_matrix=Pk))
-        # samplenum >= the cloud's vertex count makes MeshLab take every vertex (no random
-        # subset), so the result depends only on our seeded samples.
-        r = ms.get_hausdorff_distance(sampledmesh=ms.current_mesh_id(), targetmesh=0, savesample=False,
-                                      samplevert=True, sampleedge=False, samplefauxedge=False,
-                                      sampleface=False, samplenum=len(Pk),
-                                      maxdist=pymeshlab.PureValue(maxdist))
-        if int(r["n_samples"]) != len(Pk):
-            raise RuntimeError(f"pymeshlab measured {r['n_samples']} of {len(Pk)} samples "
-                               f"(maxdist {maxdist} clipped some)")
-        ms.delete_current_mesh()
-        k = len(Pk)  # pool the chunks: max of maxima, sample-weighted mean and mean square
-        h, s1, s2, n = max(h, float(r["max"])), s1 + k * float(r["mean"]), s2 + k * float(r["RMS"]) ** 2, n + k
-    if n == len(P) <= chunk:  # one call: MeshLab's own numbers, unchanged by the pooling
-        return h, float(r["mean"]), float(r["RMS"]), n
-    return h, s1 / n, float(np.sqrt(s2 / n)), n
+    ml = _MeshLab()
+    ml.set_target(V, F)
+    ml.set_cloud(P, chunk)
+    return ml.measure(maxdist)
 
 
 def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
@@ -172,23 +218,159 @@ def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
     return _one_side(sample_surface(Vs, Fs, n_samples, seed, spatial=True), Vt, Ft, maxdist)
 
 
-#: the jobs of the running surface_distance, read by forked workers (inherited memory: the
-#: meshes are not pickled through a pipe)
-_JOBS: dict = {}
+def _maxdist(Va, Vb) -> float:
+    """2 × the diagonal of both meshes' joint bounding box: MeshLab clips nothing."""
+    both = np.concatenate([Va, Vb])
+    return 2.0 * float(np.linalg.norm(np.ptp(both, axis=0))) + 1e-12
 
 
-def _run_job(i):
-    return _direction(*_JOBS[i])
+def _pooled(ab, ba, samples_per_face, seed, max_samples) -> dict:
+    (h_ab, mean_ab, rms_ab, n_ab), (h_ba, mean_ba, rms_ba, n_ba) = ab, ba
+    N = n_ab + n_ba
+    return {"hausdorff": max(h_ab, h_ba),
+            "rms": float(np.sqrt((n_ab * rms_ab**2 + n_ba * rms_ba**2) / N)),
+            "mean": (n_ab * mean_ab + n_ba * mean_ba) / N,
+            "h_ab": h_ab, "h_ba": h_ba, "rms_ab": rms_ab, "rms_ba": rms_ba,
+            "mean_ab": mean_ab, "mean_ba": mean_ba, "n_samples_ab": n_ab, "n_samples_ba": n_ba,
+            "samples_per_face": samples_per_face, "max_samples": max_samples, "seed": seed}
+
+
+def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
+    """One direction in a forked process. It prepares what depends on mesh A alone — ``ab``: A's
+    samples (as if B had A's face count) handed to MeshLab; ``ba``: A as MeshLab's target — then
+    waits for ``(Vb, Fb, maxdist)`` (None: nothing to measure) and replies ``("ok", (max, mean,
+    RMS, k))`` or ``("error", traceback)``."""
+    import traceback
+
+    _die_with(parent)  # a worker inside MeshLab must not outlive a killed parent
+    try:
+        ml = _MeshLab()
+        if role == "ab":
+            n = sample_count(len(Fa), len(Fa), samples_per_face, max_samples)
+            ml.set_cloud(sample_surface(Va, Fa, n, seed, spatial=True))
+        else:
+            ml.set_target(Va, Fa)
+        msg = conn.recv()
+        if msg is None:
+            return
+        Vb, Fb, maxdist = msg
+        n_b = sample_count(len(Fa), len(Fb), samples_per_face, max_samples)
+        if role == "ab":
+            if n_b != n:  # B has more faces than A: more samples than prepared
+                ml = _MeshLab()
+                ml.set_cloud(sample_surface(Va, Fa, n_b, seed, spatial=True))
+            ml.set_target(Vb, Fb)
+        else:
+            ml.set_cloud(sample_surface(Vb, Fb, n_b, seed + 1, spatial=True))
+        conn.send(("ok", ml.measure(maxdist)))
+    except EOFError:  # the parent went away
+        return
+    except BaseException:
+        conn.send(("error", traceback.format_exc()))
+    finally:
+        conn.close()
+
+
+def _die_with(parent: int) -> None:
+    """SIGKILL this process when its parent dies (Linux; as :mod:`swfg.process` does for its
+    children), and exit now if the parent is gone already."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the pipe's EOF still ends a waiting worker
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+class PendingDistance:
+    """:func:`surface_distance` between a mesh A known now and a mesh B known later.
+
+    With ``workers=2`` both directions' processes are forked at once and do what needs A alone
+    while the caller makes B (``swfg.evaluate``: the reconstruction, ~7 CPU-s at 1M faces, on the
+    other core): A's samples are drawn and handed to MeshLab (direction A→B), and A is handed to
+    MeshLab as the target of direction B→A. :meth:`to` then sends B to both and waits. The
+    numbers are those of ``surface_distance(Va, Fa, Vb, Fb, ...)`` (tested). With ``workers=1``
+    everything happens in :meth:`to`. Use as a context manager: leaving it without :meth:`to`
+    (an N.A. reconstruction, an error) stops the workers.
+    """
+
+    def __init__(self, Va, Fa, samples_per_face: float = 10, seed: int = 0, workers: int = 1,
+                 max_samples: int | None = MAX_SAMPLES):
+        self.Va, self.Fa = np.asarray(Va, dtype=np.float64), np.asarray(Fa, dtype=np.int64)
+        self.samples_per_face, self.seed, self.max_samples = samples_per_face, seed, max_samples
+        self.procs = []
+        if workers > 1:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("fork")  # inherited memory: A is not pickled
+            for role in ("ab", "ba"):
+                parent, child = ctx.Pipe()
+                p = ctx.Process(target=_worker, daemon=True, name=f"swfg-distance-{role}",
+                                args=(role, child, os.getpid(), self.Va, self.Fa, samples_per_face, seed, max_samples))
+                p.start()
+                child.close()
+                self.procs.append((p, parent))
+
+    def to(self, Vb, Fb) -> dict:
+        """The distances between A and ``(Vb, Fb)``: the dict of :func:`surface_distance`."""
+        Vb, Fb = np.asarray(Vb, dtype=np.float64), np.asarray(Fb, dtype=np.int64)
+        maxdist = _maxdist(self.Va, Vb)
+        n = sample_count(len(self.Fa), len(Fb), self.samples_per_face, self.max_samples)
+        if not self.procs:
+            ab = _direction(self.Va, self.Fa, Vb, Fb, n, self.seed, maxdist)
+            ba = _direction(Vb, Fb, self.Va, self.Fa, n, self.seed + 1, maxdist)
+        else:
+            for _, conn in self.procs:
+                conn.send((Vb, Fb, maxdist))
+            ab, ba = (self._reply(p, conn) for p, conn in self.procs)
+            self.close()
+        return _pooled(ab, ba, self.samples_per_face, self.seed, self.max_samples)
+
+    @staticmethod
+    def _reply(p, conn):
+        try:
+            status, value = conn.recv()
+        except EOFError:
+            raise RuntimeError(f"{p.name} died (exit code {p.join(1) or p.exitcode})") from None
+        if status != "ok":
+            raise RuntimeError(f"{p.name} failed:\n{value}")
+        return value
+
+    def close(self):
+        """Stop the workers (idempotent): they are told there is nothing to measure, then killed
+        if they do not exit within a second (a worker still handing A to MeshLab)."""
+        for p, conn in self.procs:
+            try:
+                conn.send(None)
+            except OSError:  # it has exited already
+                pass
+        for p, conn in self.procs:
+            p.join(1.0)
+            if p.is_alive():
+                p.kill()
+                p.join()
+            conn.close()
+        self.procs = []
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0,
-                     workers: int = 1) -> dict:
+                     workers: int = 1, max_samples: int | None = MAX_SAMPLES) -> dict:
     """Symmetric Hausdorff distance and RMS between meshes A and B (Eq. 4–6).
 
     Each direction samples one mesh (:func:`sample_surface`: vertices + edges + faces,
-    ``samples_per_face × max(m_a, m_b)`` samples in total) and measures every sample's distance
-    to the other mesh's surface with MeshLab (``get_hausdorff_distance`` on the sample cloud,
-    ``maxdist`` = 2 × the diagonal of both meshes' joint bounding box, so nothing is clipped).
+    :func:`sample_count` samples: ``samples_per_face × max(m_a, m_b)``, at most ``max_samples``)
+    and measures every sample's distance to the other mesh's surface with MeshLab
+    (``get_hausdorff_distance`` on the sample cloud, ``maxdist`` = 2 × the diagonal of both
+    meshes' joint bounding box, so nothing is clipped).
 
     Sampling is ours and seeded, not MeshLab's: MeshLab's own sampler draws from one
     process-global generator with no seed parameter, so its result depends on how many
@@ -206,6 +388,7 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
     seed : sampling seed (direction A→B uses ``seed``, B→A ``seed + 1``)
     workers : 2 measures the two directions in two forked processes (same result, about half the
         wall time; pymeshlab holds the GIL, so threads would not help)
+    max_samples : cap of the samples per direction (:data:`MAX_SAMPLES`; None: no cap)
 
     Returns
     -------
@@ -214,31 +397,8 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
     one-sided ``h_ab, h_ba, rms_ab, rms_ba, mean_ab, mean_ba``, ``n_samples_ab, n_samples_ba``;
     ``ab`` means samples on A measured to B. Distances are in the meshes' units.
     """
-    Va, Vb = np.asarray(Va, dtype=np.float64), np.asarray(Vb, dtype=np.float64)
-    n_target = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
-    both = np.concatenate([Va, Vb])
-    maxdist = 2.0 * float(np.linalg.norm(np.ptp(both, axis=0))) + 1e-12
-    jobs = [(Va, Fa, Vb, Fb, n_target, seed, maxdist), (Vb, Fb, Va, Fa, n_target, seed + 1, maxdist)]
-    if workers > 1:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        _JOBS.update(enumerate(jobs))  # before the executor forks its workers
-        try:
-            with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("fork")) as ex:
-                ab, ba = ex.map(_run_job, (0, 1))
-        finally:
-            _JOBS.clear()
-    else:
-        ab, ba = (_direction(*j) for j in jobs)
-    (h_ab, mean_ab, rms_ab, n_ab), (h_ba, mean_ba, rms_ba, n_ba) = ab, ba
-    N = n_ab + n_ba
-    return {"hausdorff": max(h_ab, h_ba),
-            "rms": float(np.sqrt((n_ab * rms_ab**2 + n_ba * rms_ba**2) / N)),
-            "mean": (n_ab * mean_ab + n_ba * mean_ba) / N,
-            "h_ab": h_ab, "h_ba": h_ba, "rms_ab": rms_ab, "rms_ba": rms_ba,
-            "mean_ab": mean_ab, "mean_ba": mean_ba, "n_samples_ab": n_ab, "n_samples_ba": n_ba,
-            "samples_per_face": samples_per_face, "seed": seed}
+    with PendingDistance(Va, Fa, samples_per_face, seed, workers, max_samples) as pending:
+        return pending.to(Vb, Fb)
 
 
 # --------------------------------------------------------------------------------------------

@@ -112,3 +112,19 @@ def test_evaluate_empty_wireframe_is_na_with_gt_recall_zero(files):
     assert res["status"] == "na" and res["reason"] == "empty wireframe"
     assert res["groundtruth"]["all"]["recall@0.01"] == 0.0
     assert res["groundtruth"]["all"]["precision@0.01"] is None
+
+
+def test_two_distance_workers_started_before_the_reconstruction_give_the_same_record(files):
+    """evaluate(workers=2) forks the distance workers before reconstructing (the mesh's side
+    overlaps the solve): the same numbers as one process, N.A. included."""
+    from swfg.metrics import MAX_SAMPLES
+
+    d, mesh, wire, V, F, wf = files
+    one = evaluate(V, F, wf, workers=1)
+    two = evaluate(V, F, wf, workers=2)
+    for r in (one, two):
+        r.pop("reconstruction"), r.pop("evaluation_timing")
+    assert one == two and one["max_samples"] == MAX_SAMPLES
+    empty = wfm.Wireframe([], mesh=wf.mesh)
+    na = evaluate(V, F, empty, workers=2)
+    assert na["status"] == "na" and na["hausdorff"] is None

@@ -199,3 +199,51 @@ def test_spatial_sampling_is_the_same_points_and_distances(sphere):
     a, b = _one_side(P * 1.01, V, F, 10.0), _one_side(S * 1.01, V, F, 10.0)
     assert a[0] == b[0] and a[3] == b[3]
     assert a[1:3] == pytest.approx(b[1:3], rel=1e-7)
+
+
+def test_sample_cap_above_and_below(sphere):
+    """``max_samples`` caps each direction's samples (a protocol choice for large meshes); a
+    mesh below it gets samples_per_face × faces, the same samples and numbers as without a cap."""
+    from swfg.metrics import MAX_SAMPLES, sample_count
+
+    V, F = sphere
+    Vb = V * 1.01
+    free = surface_distance(V, F, Vb, F, max_samples=None)
+    assert surface_distance(V, F, Vb, F) == free | {"max_samples": MAX_SAMPLES}
+    assert free["n_samples_ab"] == free["n_samples_ba"] == 10 * len(F)
+    capped = surface_distance(V, F, Vb, F, max_samples=20_000)
+    assert capped["n_samples_ab"] == capped["n_samples_ba"] == 20_000
+    assert capped["hausdorff"] == pytest.approx(free["hausdorff"], rel=0.02)
+    assert sample_count(250_000, 250_000) == 2_500_000 and sample_count(10**6, 10**6) == MAX_SAMPLES
+    assert sample_count(10**6, 10**6, max_samples=None) == 10**7
+
+
+def test_pending_distance_prepares_a_in_workers_and_matches(sphere):
+    """The workers prepare A's side before B exists; the numbers are surface_distance's, also
+    when B has more faces than A (A's samples drawn again) and when nothing is measured."""
+    from swfg.metrics import PendingDistance
+
+    V, F = sphere
+    small = trimesh.creation.icosphere(subdivisions=3)
+    Vs, Fs = np.asarray(small.vertices) * 1.02, np.asarray(small.faces)
+    for (Va, Fa), (Vb, Fb) in (((V, F), (V * 1.01, F)), ((Vs, Fs), (V, F))):
+        with PendingDistance(Va, Fa, seed=3, workers=2) as pending:
+            assert len(pending.procs) == 2
+            got = pending.to(Vb, Fb)
+        assert got == surface_distance(Va, Fa, Vb, Fb, seed=3, workers=1)
+    t0 = time.perf_counter()
+    with PendingDistance(V, F, workers=2) as pending:  # an N.A. reconstruction: nothing to measure
+        procs = [p for p, _ in pending.procs]
+    assert not any(p.is_alive() for p in procs) and time.perf_counter() - t0 < 10
+
+
+def test_a_failing_worker_raises_with_its_traceback(sphere, monkeypatch):
+    import swfg.metrics as M
+
+    def broken(self, maxdist):
+        raise ValueError("boom in MeshLab")
+
+    monkeypatch.setattr(M._MeshLab, "measure", broken)  # the forked workers inherit it
+    V, F = sphere
+    with pytest.raises(RuntimeError, match="boom in MeshLab"):
+        M.surface_distance(V, F, V * 1.01, F, workers=2)
