@@ -129,7 +129,11 @@ def series_evaluate(mesh, wire, workdir) -> dict:
     t = rec["evaluation_timing"]
     return {"status": rec["status"], "hausdorff": rec["hausdorff"], "rms": rec["rms"],
             "reconstruct_wall_s": t["reconstruct"]["wall_s"], "reconstruct_cpu_s": t["reconstruct"]["cpu_s"],
-            "distance_wall_s": t.get("distance", {}).get("wall_s")}
+            "distance_wall_s": t.get("distance", {}).get("wall_s"),
+            "n_samples_ab": rec["n_samples_ab"], "max_samples": rec.get("max_samples"),
+            # each distance worker's own wall / CPU: preparing the mesh's side during the
+            # reconstruction, waiting for it, measuring
+            "distance_workers": t.get("distance", {}).get("workers")}
 
 
 def series_reconstruct(mesh, wire, workdir) -> dict:

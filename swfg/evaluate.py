@@ -55,7 +55,8 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     reconstruction, ``ba`` the other way; all ``None`` for N.A.), ``recon_method``,
     ``recon_requested``, ``n_regions``, ``n_solve_regions``, ``sharp_ratio``,
     ``sharp_ratio_threshold``, ``samples_per_face``, ``max_samples``, ``seed``, ``groundtruth``
-    (curve_metrics or None), ``evaluation_timing`` (measure() of each step) and
+    (curve_metrics or None), ``evaluation_timing`` (measure() of each step; ``distance`` with
+    the workers' own times under ``workers``) and
     ``reconstruction`` (the :class:`swfg.reconstruct.Reconstruction` object, not JSON: callers pop
     it to write the PLY).
 
@@ -77,6 +78,8 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
         out = {"status": rec.status, "reason": rec.reason}
         if rec.status == "ok":
             dist, timing["distance"] = measure(pending.to, rec.V, rec.F)
+            if pending.timing:  # the workers' own wall / CPU (this process only waits for them)
+                timing["distance"]["workers"] = pending.timing
             out.update({k: dist[k] for k in DISTANCE_KEYS})
         else:
             out.update(dict.fromkeys(DISTANCE_KEYS))

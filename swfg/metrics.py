@@ -243,6 +243,8 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
     import traceback
 
     _die_with(parent)  # a worker inside MeshLab must not outlive a killed parent
+    clock = lambda: (time.perf_counter(), time.process_time())  # noqa: E731
+    t0 = clock()
     try:
         ml = _MeshLab()
         if role == "ab":
@@ -250,10 +252,12 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
             ml.set_cloud(sample_surface(Va, Fa, n, seed, spatial=True))
         else:
             ml.set_target(Va, Fa)
+        t1 = clock()
         msg = conn.recv()
         if msg is None:
             return
         Vb, Fb, maxdist = msg
+        t2 = clock()
         n_b = sample_count(len(Fa), len(Fb), samples_per_face, max_samples)
         if role == "ab":
             if n_b != n:  # B has more faces than A: more samples than prepared
@@ -262,7 +266,11 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
             ml.set_target(Vb, Fb)
         else:
             ml.set_cloud(sample_surface(Vb, Fb, n_b, seed + 1, spatial=True))
-        conn.send(("ok", ml.measure(maxdist)))
+        value = ml.measure(maxdist)
+        t3 = clock()
+        conn.send(("ok", (value, {"prepare_wall_s": t1[0] - t0[0], "prepare_cpu_s": t1[1] - t0[1],
+                                  "wait_s": t2[0] - t1[0], "measure_wall_s": t3[0] - t2[0],
+                                  "measure_cpu_s": t3[1] - t2[1]})))
     except EOFError:  # the parent went away
         return
     except BaseException:
@@ -295,13 +303,16 @@ class PendingDistance:
     numbers are those of ``surface_distance(Va, Fa, Vb, Fb, ...)`` (tested). With ``workers=1``
     everything happens in :meth:`to`. Use as a context manager: leaving it without :meth:`to`
     (an N.A. reconstruction, an error) stops the workers.
+
+    After :meth:`to` with workers, ``timing`` holds each worker's wall and CPU seconds
+    (``{"ab": {...}, "ba": {...}}``: preparing, waiting for B, measuring), else None.
     """
 
     def __init__(self, Va, Fa, samples_per_face: float = 10, seed: int = 0, workers: int = 1,
                  max_samples: int | None = MAX_SAMPLES):
         self.Va, self.Fa = np.asarray(Va, dtype=np.float64), np.asarray(Fa, dtype=np.int64)
         self.samples_per_face, self.seed, self.max_samples = samples_per_face, seed, max_samples
-        self.procs = []
+        self.procs, self.timing = [], None
         if workers > 1:
             import multiprocessing
 
@@ -325,8 +336,9 @@ class PendingDistance:
         else:
             for _, conn in self.procs:
                 conn.send((Vb, Fb, maxdist))
-            ab, ba = (self._reply(p, conn) for p, conn in self.procs)
+            (ab, t_ab), (ba, t_ba) = (self._reply(p, conn) for p, conn in self.procs)
             self.close()
+            self.timing = {"ab": t_ab, "ba": t_ba}
         return _pooled(ab, ba, self.samples_per_face, self.seed, self.max_samples)
 
     @staticmethod
