@@ -117,10 +117,19 @@ def _blocks(P, offset, k, size=1 << 20):
         yield s0, s1, P[offset + s0:offset + s1]
 
 
-#: samples per MeshLab call. A MeshLab vertex costs ~110 B resident and ~220 B while the cloud
-#: is handed over, so 10M samples (1M faces, 10 per face) in one call peaked at 2.2 GB per
-#: direction; each further call rebuilds the target's search grid (~0.2 s at 1M faces).
-MESHLAB_CHUNK = 2_500_000
+#: samples per direction beyond which :func:`surface_distance` stops adding samples with the face
+#: count (``samples_per_face`` × faces up to 300k faces at 10 per face; this many beyond). A
+#: protocol choice for large meshes (README, "Hausdorff / RMS"): MeshLab measures ~2.5-3 µs per
+#: sample, so 10 per face at 1M faces is 10M samples and 30 CPU-s per direction; at 3M the
+#: face samples of a 1M-face mesh are still 1.25 per face (vertices all, edges 0.8 each).
+MAX_SAMPLES = 3_000_000
+
+#: samples per MeshLab call: :data:`MAX_SAMPLES`, so a capped direction is one call (MeshLab's
+#: own numbers). A MeshLab vertex costs ~110 B resident and ~220 B while the cloud is handed
+#: over (3M: ~0.65 GB per direction), so without the cap 10M samples (1M faces, 10 per face)
+#: in one call peaked at 2.2 GB per direction; each further call rebuilds the target's search
+#: grid (~0.3 s at 1M faces).
+MESHLAB_CHUNK = MAX_SAMPLES
 
 
 def _spatial_mesh(V, F):
@@ -131,14 +140,6 @@ def _spatial_mesh(V, F):
     rank[order] = np.arange(len(V))
     Fr = rank[F]
     return V[order], Fr[np.argsort(Fr[:, 0], kind="stable")]
-
-
-#: samples per direction beyond which :func:`surface_distance` stops adding samples with the face
-#: count (``samples_per_face`` × faces up to 300k faces at 10 per face; this many beyond). A
-#: protocol choice for large meshes (README, "Hausdorff / RMS"): MeshLab measures ~2.5-3 µs per
-#: sample, so 10 per face at 1M faces is 10M samples and 30 CPU-s per direction; at 3M the
-#: face samples of a 1M-face mesh are still 1.25 per face (vertices all, edges 0.8 each).
-MAX_SAMPLES = 3_000_000
 
 
 def sample_count(m_a: int, m_b: int, samples_per_face: float = 10, max_samples: int | None = MAX_SAMPLES) -> int:
