@@ -136,6 +136,20 @@ def series_evaluate(mesh, wire, workdir) -> dict:
             "distance_workers": t.get("distance", {}).get("workers")}
 
 
+def series_evaluate_uncapped(mesh, wire, workdir) -> dict:
+    """``evaluate`` as ``swfg evaluate`` runs it (two workers) but with 10 samples per face at
+    every size (``max_samples=None``): what the sample cap changes in time and numbers. Not in
+    the default series (``SCALING_SERIES=evaluate,evaluate_uncapped``)."""
+    from swfg import wireframe as wfm
+    from swfg.evaluate import evaluate
+    from swfg.mesh import load_mesh
+
+    V, F, _ = load_mesh(mesh, repair=False)
+    res = evaluate(V, F, wfm.read(wire), workers=2, max_samples=None)
+    keys = ("status", "hausdorff", "rms", "mean", "h_ab", "h_ba", "rms_ab", "rms_ba", "n_samples_ab")
+    return {k: res[k] for k in keys}
+
+
 def series_reconstruct(mesh, wire, workdir) -> dict:
     """The reconstruction alone (mesh and wireframe read first, not timed inside)."""
     from swfg import wireframe as wfm
@@ -182,6 +196,8 @@ def series_dihedral(mesh, wire, workdir) -> dict:
 #: name → callable(mesh_path, wire_path, workdir) -> dict, each measured in a fresh process
 SERIES = {"evaluate": series_evaluate, "reconstruct": series_reconstruct, "swfg_fixed": series_swfg_fixed,
           "swfg_search": series_swfg_search, "dihedral": series_dihedral}
+#: run only when named in SCALING_SERIES
+OPTIONAL_SERIES = {"evaluate_uncapped": series_evaluate_uncapped}
 
 
 # --------------------------------------------------------------------------------------------
@@ -329,7 +345,7 @@ def _inputs_in_subprocess(family: str, n: int, workdir: Path):
 
 def _point_main(argv) -> int:
     name, mesh, wire, workdir = argv
-    print(json.dumps(SERIES[name](mesh, wire, workdir)))
+    print(json.dumps({**SERIES, **OPTIONAL_SERIES}[name](mesh, wire, workdir)))
     return 0
 
 
