@@ -275,7 +275,10 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
     except EOFError:  # the parent went away
         return
     except BaseException:
-        conn.send(("error", traceback.format_exc()))
+        try:
+            conn.send(("error", traceback.format_exc()))
+        except OSError:  # the parent went away meanwhile
+            pass
     finally:
         conn.close()
 
