@@ -316,7 +316,7 @@ class PendingDistance:
                  max_samples: int | None = MAX_SAMPLES):
         self.Va, self.Fa = np.asarray(Va, dtype=np.float64), np.asarray(Fa, dtype=np.int64)
         self.samples_per_face, self.seed, self.max_samples = samples_per_face, seed, max_samples
-        self.procs, self.timing = [], None
+        self.procs, self.timing, self.sent = [], None, False
         if workers > 1:
             import multiprocessing
 
@@ -338,8 +338,10 @@ class PendingDistance:
             ab = _direction(self.Va, self.Fa, Vb, Fb, n, self.seed, maxdist)
             ba = _direction(Vb, Fb, self.Va, self.Fa, n, self.seed + 1, maxdist)
         else:
-            for _, conn in self.procs:
-                conn.send((Vb, Fb, maxdist))
+            for p, conn in self.procs:
+                if p.is_alive():  # a dead worker's reply says why (EOF below)
+                    conn.send((Vb, Fb, maxdist))
+            self.sent = True
             (ab, t_ab), (ba, t_ba) = (self._reply(p, conn) for p, conn in self.procs)
             self.close()
             self.timing = {"ab": t_ab, "ba": t_ba}
@@ -356,13 +358,16 @@ class PendingDistance:
         return value
 
     def close(self):
-        """Stop the workers (idempotent): they are told there is nothing to measure, then killed
-        if they do not exit within a second (a worker still handing A to MeshLab)."""
+        """Stop the workers (idempotent): unless B was sent, they are told there is nothing to
+        measure; any still running a second later (one still handing A to MeshLab) is killed."""
         for p, conn in self.procs:
-            try:
-                conn.send(None)
-            except OSError:  # it has exited already
-                pass
+            # never write to a worker that has exited: a process that ran gmsh has SIGPIPE at
+            # its default (gmsh.initialize resets it), which would end this process silently
+            if not self.sent and p.is_alive():
+                try:
+                    conn.send(None)
+                except OSError:  # it exited just now
+                    pass
         for p, conn in self.procs:
             p.join(1.0)
             if p.is_alive():

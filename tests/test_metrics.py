@@ -247,3 +247,19 @@ def test_a_failing_worker_raises_with_its_traceback(sphere, monkeypatch):
     V, F = sphere
     with pytest.raises(RuntimeError, match="boom in MeshLab"):
         M.surface_distance(V, F, V * 1.01, F, workers=2)
+
+
+def test_workers_after_gmsh_reset_sigpipe(sphere):
+    """gmsh.initialize() sets SIGPIPE back to its default in the whole process: writing to a
+    worker that has exited would then kill this process without a word (it ended the test
+    suite). The workers are never written to after they have replied."""
+    import gmsh
+
+    gmsh.initialize()
+    gmsh.finalize()
+    V, F = sphere
+    assert surface_distance(V, F, V * 1.01, F, workers=2)["n_samples_ab"] == 10 * len(F)
+    from swfg.metrics import PendingDistance
+
+    with PendingDistance(V, F, workers=2):
+        pass
