@@ -57,7 +57,8 @@ fixed_patches: {}
 #   reconstruction: {method: auto | cycles | smooth, sharp_ratio_threshold: 0.3 (ratio < it ->
 #                    smooth, else cycles; paper §3.3.1), sharp_angle_deg: 30 (a curve is sharp
 #                    when its median dihedral is at least this; applied to every method)}
-#   metrics: {samples_per_face: 10, gt_spacing: 0.005, gt_taus: [0.01, 0.02]}
+#   metrics: {samples_per_face: 10, max_samples: 3000000 (per direction, from 300k faces up;
+#             null: 10 per face at any size), gt_spacing: 0.005, gt_taus: [0.01, 0.02]}
 reconstruction: {}
 metrics: {}
 

@@ -87,6 +87,7 @@ properties:
     default: {}
     properties:
       samples_per_face: {type: integer, minimum: 1}
+      max_samples: {type: [integer, "null"], minimum: 1}  # per direction; null: no cap
       gt_spacing: {type: number, exclusiveMinimum: 0}
       gt_taus:
         type: array
