@@ -11,3 +11,9 @@ latency-wait: 5
 # scheduling round, which on `make reproduce` (~200 jobs) kept Snakemake's own process at a third
 # of a core (py-spy: PuLP/CBC and its job selection) for two cores' worth of work
 scheduler: greedy
+# Snakemake's job-rate limiter (default 100 jobs / 1 s) re-runs its scheduling loop from a timer
+# that every loop arms anew, so one more timer circulates per job event: near the end of `make
+# reproduce` ~150 scheduling rounds a second, ~20 % of a core in Snakemake's own process
+# (py-spy: JobScheduler._schedule_reevalutation). The same 1000 jobs a second in windows of
+# 100 s re-run it a hundredth as often; finished jobs still trigger scheduling at once.
+max-jobs-per-timespan: "100000/100s"
