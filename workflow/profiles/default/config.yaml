@@ -13,7 +13,9 @@ latency-wait: 5
 scheduler: greedy
 # Snakemake's job-rate limiter (default 100 jobs / 1 s) re-runs its scheduling loop from a timer
 # that every loop arms anew, so one more timer circulates per job event: near the end of `make
-# reproduce` ~150 scheduling rounds a second, ~20 % of a core in Snakemake's own process
-# (py-spy: JobScheduler._schedule_reevalutation). The same 1000 jobs a second in windows of
-# 100 s re-run it a hundredth as often; finished jobs still trigger scheduling at once.
-max-jobs-per-timespan: "100000/100s"
+# reproduce` ~150 scheduling rounds a second, 120 CPU-s of Snakemake's own process in the run
+# (py-spy: JobScheduler._schedule_reevalutation). 1000 jobs a second in windows of 2 s halve
+# that (finished jobs still trigger scheduling at once). Not longer: the timers are threads that
+# Snakemake waits for at exit (100 s windows: 37 CPU-s in the run, then up to 100 s of waiting
+# after the last job; 10 s: 9 s more for a 30-job toy workflow).
+max-jobs-per-timespan: "2000/2s"
