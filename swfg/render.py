@@ -119,9 +119,15 @@ class _DepthSorted(Artist):
 
     def __init__(self, tri, tri_rgba, a, b, seg_rgba, widths, order):
         super().__init__()
-        self._tri, self._a, self._b, self._widths, self._order = tri, a, b, widths, order
-        self._colors = np.repeat(np.concatenate([tri_rgba, seg_rgba, seg_rgba]), 3, axis=0)
-        self._colors = self._colors.reshape(-1, 3, 4)
+        self._tri, self._a, self._b, self._widths = tri, a, b, widths
+        # drawing order over [triangles, first halves of the quads, second halves]: each
+        # segment's two triangles take its place in the depth order, one after the other
+        n, k = len(tri), len(a)
+        seg = order >= n
+        self._idx = np.repeat(order, np.where(seg, 2, 1))
+        self._idx[np.flatnonzero(np.repeat(seg, np.where(seg, 2, 1)))[1::2]] += k
+        rgba = np.concatenate([tri_rgba, seg_rgba, seg_rgba])[self._idx]
+        self._colors = np.repeat(rgba[:, None, :], 3, axis=1)  # per corner
         self.set_zorder(1)
 
     def draw(self, renderer):
@@ -141,20 +147,11 @@ class _DepthSorted(Artist):
         # square caps (half a width past each end) close the joints of a polyline
         a, b = self._a - u, self._b + u
         quads = [np.stack([a + w, a - w, b - w], axis=1), np.stack([a + w, b - w, b + w], axis=1)]
-        k = len(self._a)
-        # each segment's two triangles take its place in the depth order, one after the other
-        n = len(self._tri)
-        order = self._order
-        seg = order >= n
-        idx = np.repeat(order, np.where(seg, 2, 1))
-        second = np.zeros(len(idx), dtype=bool)
-        second[np.flatnonzero(np.repeat(seg, np.where(seg, 2, 1)))[1::2]] = True
-        idx[second] += k
-        verts = np.concatenate([self._tri, *quads])[idx]
+        verts = np.concatenate([self._tri, *quads])[self._idx]
         gc = renderer.new_gc()
         self._set_gc_clip(gc)
         gc.set_linewidth(0)
-        renderer.draw_gouraud_triangles(gc, verts, self._colors[idx], transform.frozen())
+        renderer.draw_gouraud_triangles(gc, verts, self._colors, transform.frozen())
         gc.restore()
         self.stale = False
 

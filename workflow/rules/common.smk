@@ -73,17 +73,15 @@ def table_outputs(flag=True, names=TABLES):
 
 # plain paths for `rule all` (report flags resolve captions relative to the rule's own file)
 TABLE_FILES = list(table_outputs(flag=False).values())
+# a model's pictures (figures.smk) and one method's 3D page of it (view.smk)
+METHODS_PNG = "results/figures/methods/{model}.png"
+SEARCH_PNG = "results/figures/search/{method}/{model}.png"
+PANEL_PNG = "results/figures/panel/{method}/{model}.png"
+VIEW_PAGE = "results/views/{method}/{model}.html"
 FIGURE_FILES = ["results/figures/table2_bars.png"]
 if config["figures"]["enabled"]:
-    FIGURE_FILES += expand("results/figures/methods/{model}.png", model=MODELS)
-    FIGURE_FILES += expand(
-        "results/figures/{kind}/{method}/{model}.png",
-        kind=["search", "panel"],
-        method=TABLE2_PATCH_METHODS,
-        model=MODELS,
-    )
-# one method's 3D page of one model (view.smk)
-VIEW_PAGE = "results/views/{method}/{model}.html"
+    FIGURE_FILES += expand(METHODS_PNG, model=MODELS)
+    FIGURE_FILES += expand([SEARCH_PNG, PANEL_PNG], method=TABLE2_PATCH_METHODS, model=MODELS)
 
 
 # the pictures and 3D pages of one model (figures.smk; called there, once the rules it names exist)
@@ -104,7 +102,7 @@ def model_figure_files():
             inputs |= {f"patches_{m}": one(rules.extract_with_patches.output.patches, m),
                        f"recon_{m}": one(rules.evaluate.output.recon, m)}
     outputs["methods"] = report(
-        "results/figures/methods/{model}.png",
+        METHODS_PNG,
         caption="../report/fig_methods.rst",
         category="Figures",
         subcategory="Wireframes of all methods",
@@ -124,14 +122,14 @@ def model_figure_files():
         if m not in PATCH_METHODS:
             continue
         outputs[f"search_{m}"] = report(
-            one("results/figures/search/{method}/{model}.png", m),
+            one(SEARCH_PNG, m),
             caption="../report/fig_search.rst",
             category="Figures",
             subcategory="Patch-count search (Fig. 6)",
             labels={"model": "{model}", "method": LABELS[m]},
         )
         outputs[f"panel_{m}"] = report(
-            one("results/figures/panel/{method}/{model}.png", m),
+            one(PANEL_PNG, m),
             caption="../report/fig_panel.rst",
             category="Figures",
             subcategory="Original, patches, wireframe, reconstruction (Fig. 14)",

@@ -2,8 +2,8 @@
 # model's Table 2 runs: the wireframes of all methods side by side, and for each method its
 # interactive 3D page (`swfg view`) and, for patch methods (SWFG), the Fig. 6-style
 # patch-count search curve and the Fig. 14-style panel (original, patches, wireframe,
-# reconstruction). One job, not one per picture: a picture is ~0.3 s of drawing, a job ~1.5 s
-# of interpreter start-up, imports and mesh reading. Each picture is failure-isolated inside the
+# reconstruction). One job, not one per picture: a picture is 0.2-1.2 s of drawing, less than a
+# job's start-up (script wrapper, child interpreter, imports, mesh reading). Each picture is failure-isolated inside the
 # job (swfg.harness.jobs.batch): a failed one is an N.A. placeholder and the others are drawn.
 # Also: a bar chart of Table 2.
 
