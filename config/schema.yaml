@@ -88,6 +88,7 @@ properties:
     properties:
       samples_per_face: {type: integer, minimum: 1}
       max_samples: {type: [integer, "null"], minimum: 1}  # per direction; null: no cap
+      engine: {enum: [libigl, meshlab]}  # point-to-surface distances (swfg.metrics.ENGINES)
       gt_spacing: {type: number, exclusiveMinimum: 0}
       gt_taus:
         type: array

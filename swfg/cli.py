@@ -156,7 +156,7 @@ def cli_extract(args) -> int:
 
 
 def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    from .metrics import MAX_SAMPLES
+    from .metrics import ENGINES, MAX_SAMPLES
     from .reconstruct import METHODS, SHARP_RATIO_THRESHOLD
 
     parser.add_argument("mesh", help="the mesh the wireframe was extracted from (PLY/OBJ/STL/OFF)")
@@ -173,6 +173,9 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
     parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES,
                         help=f"at most this many samples per direction, 0: no cap (default: {MAX_SAMPLES}, "
                              "reached from 300k faces at 10 per face)")
+    parser.add_argument("--engine", choices=ENGINES, default=ENGINES[0],
+                        help=f"each sample's distance to the other surface: libigl's AABB tree or "
+                             f"MeshLab's Hausdorff filter, same values (default: {ENGINES[0]})")
     parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
     parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
                         help="processes for the two distance directions (default: 2)")
@@ -203,7 +206,7 @@ def cli_evaluate(args) -> int:
     res = evaluate(V, F, wf, gt=gt, reconstruction=args.method,
                    sharp_ratio_threshold=args.sharp_ratio_threshold,
                    samples_per_face=args.samples_per_face, seed=args.seed, workers=args.workers,
-                   max_samples=args.max_samples or None)
+                   max_samples=args.max_samples or None, engine=args.engine)
     rec = res.pop("reconstruction")
     record = {"format": FORMAT, "mesh": wfm.mesh_info(V, F), "mesh_path": str(args.mesh),
               "wire_path": str(args.wire), "extractor": wf.method, **res,

@@ -4,7 +4,7 @@ DESIGN.md §6–7): :func:`evaluate`, used by the workflow and by ``swfg evaluat
 from __future__ import annotations
 
 from .mesh import Topology
-from .metrics import MAX_SAMPLES, PendingDistance, curve_metrics, measure
+from .metrics import ENGINES, MAX_SAMPLES, PendingDistance, curve_metrics, measure
 from .reconstruct import SHARP_RATIO_THRESHOLD, reconstruct
 from .wireframe import mesh_info
 
@@ -13,8 +13,8 @@ DISTANCE_KEYS = ("hausdorff", "rms", "mean", "h_ab", "h_ba", "rms_ab", "rms_ba",
                  "n_samples_ab", "n_samples_ba")
 #: every field :func:`evaluate` returns but the reconstruction object
 EVALUATION_KEYS = ("status", "reason", *DISTANCE_KEYS, "recon_method", "recon_requested", "n_regions",
-                   "n_solve_regions", "sharp_ratio", "sharp_ratio_threshold", "samples_per_face", "max_samples", "seed",
-                   "groundtruth", "evaluation_timing")
+                   "n_solve_regions", "sharp_ratio", "sharp_ratio_threshold", "samples_per_face", "max_samples", "distance_engine",
+                   "seed", "groundtruth", "evaluation_timing")
 
 
 def check_same_mesh(V, F, info: dict, what: str) -> None:
@@ -33,7 +33,7 @@ def check_same_mesh(V, F, info: dict, what: str) -> None:
 def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
              sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD, samples_per_face: float = 10, seed: int = 0,
              gt_spacing: float = 0.005, taus=(0.01, 0.02), topo: Topology | None = None,
-             workers: int = 1, max_samples: int | None = MAX_SAMPLES) -> dict:
+             workers: int = 1, max_samples: int | None = MAX_SAMPLES, engine: str = ENGINES[0]) -> dict:
     """Reconstruct ``wf`` on ``(V, F)`` and measure the result.
 
     Parameters
@@ -42,7 +42,7 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     wf : swfg.wireframe.Wireframe
     gt : ground-truth dict (swfg.groundtruth.read) or None
     reconstruction : "auto" | "cycles" | "smooth" (swfg.reconstruct.reconstruct)
-    sharp_ratio_threshold, samples_per_face, seed, workers, max_samples : see reconstruct /
+    sharp_ratio_threshold, samples_per_face, seed, workers, max_samples, engine : see reconstruct /
         swfg.metrics.surface_distance (with ``workers=2`` the two distance processes start before
         the reconstruction and prepare what needs the mesh alone meanwhile)
     gt_spacing, taus : see curve_metrics
@@ -54,7 +54,8 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     :func:`swfg.metrics.surface_distance` (``ab`` = the mesh's samples against the
     reconstruction, ``ba`` the other way; all ``None`` for N.A.), ``recon_method``,
     ``recon_requested``, ``n_regions``, ``n_solve_regions``, ``sharp_ratio``,
-    ``sharp_ratio_threshold``, ``samples_per_face``, ``max_samples``, ``seed``, ``groundtruth``
+    ``sharp_ratio_threshold``, ``samples_per_face``, ``max_samples``, ``distance_engine``,
+    ``seed``, ``groundtruth``
     (curve_metrics or None), ``evaluation_timing`` (measure() of each step; ``distance`` with
     the workers' own times under ``workers``) and
     ``reconstruction`` (the :class:`swfg.reconstruct.Reconstruction` object, not JSON: callers pop
@@ -69,9 +70,9 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     if gt is not None:
         check_same_mesh(V, F, gt.get("mesh"), "ground truth")
     # the distance workers fork before the reconstruction: the mesh's own side of the
-    # measurement (its samples, and the mesh as MeshLab's target) runs on the other core while
-    # this process solves, and the workers do not inherit the solver's memory
-    with PendingDistance(V, F, samples_per_face, seed, workers, max_samples) as pending:
+    # measurement (its samples, and the mesh as the engine's target) runs on the other core
+    # while this process solves, and the workers do not inherit the solver's memory
+    with PendingDistance(V, F, samples_per_face, seed, workers, max_samples, engine) as pending:
         topo = topo if topo is not None else Topology(V, F)
         rec, t_rec = measure(reconstruct, V, F, wf, reconstruction, sharp_ratio_threshold, topo)
         timing = {"reconstruct": t_rec}
@@ -86,7 +87,7 @@ def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
     out.update(recon_method=rec.method, recon_requested=reconstruction, n_regions=rec.n_regions,
                n_solve_regions=rec.n_solve_regions, sharp_ratio=rec.sharp_ratio,
                sharp_ratio_threshold=sharp_ratio_threshold, samples_per_face=samples_per_face,
-               max_samples=max_samples, seed=seed, groundtruth=None)
+               max_samples=max_samples, distance_engine=engine, seed=seed, groundtruth=None)
     if gt is not None:
         out["groundtruth"], timing["curve_metrics"] = measure(curve_metrics, V, wf, gt, gt_spacing, tuple(taus))
     out["evaluation_timing"] = timing

@@ -1,8 +1,8 @@
 """Evaluation metrics (paper §3.3.1 Eq. 4–6, §4.2; DESIGN.md §7).
 
 * :func:`surface_distance` — Hausdorff ``H = max(h(A,B), h(B,A))`` (Eq. 4–6) and RMS between two
-  meshes, by point sampling + MeshLab's point-to-surface distance (``pymeshlab``
-  ``get_hausdorff_distance``).
+  meshes, by seeded point sampling + each sample's exact distance to the other surface (libigl's
+  AABB tree, :func:`point_sq_distances`; or MeshLab's ``get_hausdorff_distance``, ``engine="meshlab"``).
 * :func:`curve_metrics` — precision / recall / F1 at distance thresholds and Chamfer distance of a
   wireframe against ground-truth B-rep curves.
 * :func:`measure` — wall, CPU, CPU % and peak RSS of one call.
@@ -131,6 +131,45 @@ MAX_SAMPLES = 3_000_000
 #: grid (~0.3 s at 1M faces).
 MESHLAB_CHUNK = MAX_SAMPLES
 
+#: the point-to-surface distance engines of :func:`surface_distance`, the default first. Both
+#: measure the exact distance of each of our samples to the other surface's nearest triangle, and
+#: agree to a few 1e-8 relative (tests/test_metrics.py; MeshLab's floor). libigl's AABB tree
+#: costs ~1-2 µs per sample at any distance; MeshLab's uniform grid searches shells of cells out
+#: to the nearest face, so a sample at distance d costs ~(d / cell)^3: 164 µs per sample on a
+#: far-off reconstruction (sofa, dihedral 10°: 81 CPU-s for one direction, libigl 3.8 s).
+ENGINES = ("libigl", "meshlab")
+
+#: points per libigl query: its outputs (index, closest point: 32 B a point) stay ~32 MB
+IGL_CHUNK = 1 << 20
+
+
+def point_sq_distances(P, V, F, tree=None, chunk: int = IGL_CHUNK) -> np.ndarray:
+    """Squared distance of every point to the surface ``(V, F)``: libigl's AABB tree, exact
+    point-to-triangle distance in double precision.
+
+    Parameters
+    ----------
+    P : (k, 3) float — the points
+    V : (n, 3) float, F : (m, 3) int — the surface (contiguous float64 / int64 avoid a copy)
+    tree : ``igl.AABB`` already built on ``(V, F)`` (built here when None)
+    chunk : points per query (bounds libigl's temporaries)
+
+    Returns
+    -------
+    (k,) float64
+    """
+    import igl
+
+    V, F = np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
+    P = np.ascontiguousarray(P, dtype=np.float64)
+    if tree is None:
+        tree = igl.AABB()
+        tree.init(V, F)
+    out = np.empty(len(P))
+    for s0 in range(0, len(P), chunk):
+        out[s0:s0 + chunk] = tree.squared_distance(V, F, P[s0:s0 + chunk])[0]
+    return out
+
 
 def _spatial_mesh(V, F):
     """``(V, F)`` renumbered along a space-filling curve (vertices, then faces by their first
@@ -200,23 +239,49 @@ class _MeshLab:
         return h, s1 / n, float(np.sqrt(s2 / n)), n
 
 
-def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK):
-    """Distances of the points ``P`` (k, 3) to the surface ``(V, F)`` by MeshLab, in chunks of
-    ``chunk`` points: (max, mean, RMS, k).
+class _Libigl:
+    """One direction's libigl session, with :class:`_MeshLab`'s steps: the target's AABB tree is
+    built as soon as the target is known."""
 
-    The points are best in spatial order (:func:`sample_surface` with ``spatial``; the target is
-    renumbered so here): MeshLab's grid queries for consecutive points then hit the same cells.
-    10M samples at 1M faces took 2.5 µs each in spatial order, 4.6 µs in vertex / edge / face id
-    order and 12 µs shuffled."""
-    ml = _MeshLab()
+    def set_target(self, V, F):
+        import igl
+
+        self.V, self.F = np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
+        self.tree = igl.AABB()
+        self.tree.init(self.V, self.F)
+
+    def set_cloud(self, P, chunk: int = IGL_CHUNK):
+        self.P, self.chunk = P, min(chunk, IGL_CHUNK)
+
+    def measure(self, maxdist=None):
+        """(max, mean, RMS, k) of every sample's distance to the target (no clipping)."""
+        d2 = point_sq_distances(self.P, self.V, self.F, self.tree, self.chunk)
+        return float(np.sqrt(d2.max())), float(np.sqrt(d2).mean()), float(np.sqrt(d2.mean())), len(d2)
+
+
+def _session(engine: str):
+    if engine not in ENGINES:
+        raise ValueError(f"unknown distance engine {engine!r}; known: {list(ENGINES)}")
+    return _Libigl() if engine == "libigl" else _MeshLab()
+
+
+def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK, engine: str = ENGINES[0]):
+    """Distances of the points ``P`` (k, 3) to the surface ``(V, F)`` by ``engine``, in chunks
+    of ``chunk`` points: (max, mean, RMS, k).
+
+    The points are best in spatial order (:func:`sample_surface` with ``spatial``; MeshLab's
+    target is renumbered so too): consecutive queries then hit the same cells / tree nodes.
+    MeshLab: 10M samples at 1M faces took 2.5 µs each in spatial order, 4.6 µs in vertex / edge /
+    face id order and 12 µs shuffled."""
+    ml = _session(engine)
     ml.set_target(V, F)
     ml.set_cloud(P, chunk)
     return ml.measure(maxdist)
 
 
-def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist):
+def _direction(Vs, Fs, Vt, Ft, n_samples, seed, maxdist, engine):
     """One direction: seeded samples on ``(Vs, Fs)`` measured against ``(Vt, Ft)``."""
-    return _one_side(sample_surface(Vs, Fs, n_samples, seed, spatial=True), Vt, Ft, maxdist)
+    return _one_side(sample_surface(Vs, Fs, n_samples, seed, spatial=True), Vt, Ft, maxdist, engine=engine)
 
 
 def _maxdist(Va, Vb) -> float:
@@ -225,7 +290,7 @@ def _maxdist(Va, Vb) -> float:
     return 2.0 * float(np.linalg.norm(np.ptp(both, axis=0))) + 1e-12
 
 
-def _pooled(ab, ba, samples_per_face, seed, max_samples) -> dict:
+def _pooled(ab, ba, samples_per_face, seed, max_samples, engine) -> dict:
     (h_ab, mean_ab, rms_ab, n_ab), (h_ba, mean_ba, rms_ba, n_ba) = ab, ba
     N = n_ab + n_ba
     return {"hausdorff": max(h_ab, h_ba),
@@ -233,21 +298,23 @@ def _pooled(ab, ba, samples_per_face, seed, max_samples) -> dict:
             "mean": (n_ab * mean_ab + n_ba * mean_ba) / N,
             "h_ab": h_ab, "h_ba": h_ba, "rms_ab": rms_ab, "rms_ba": rms_ba,
             "mean_ab": mean_ab, "mean_ba": mean_ba, "n_samples_ab": n_ab, "n_samples_ba": n_ba,
-            "samples_per_face": samples_per_face, "max_samples": max_samples, "seed": seed}
+            "samples_per_face": samples_per_face, "max_samples": max_samples, "seed": seed,
+            "distance_engine": engine}
 
 
-def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
+def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples, engine):
     """One direction in a forked process. It prepares what depends on mesh A alone — ``ab``: A's
-    samples (as if B had A's face count) handed to MeshLab; ``ba``: A as MeshLab's target — then
+    samples (as if B had A's face count) handed to the engine; ``ba``: A as the engine's target
+    (libigl: its AABB tree) — then
     waits for ``(Vb, Fb, maxdist)`` (None: nothing to measure) and replies ``("ok", (max, mean,
     RMS, k))`` or ``("error", traceback)``."""
     import traceback
 
-    _die_with(parent)  # a worker inside MeshLab must not outlive a killed parent
+    _die_with(parent)  # a worker inside MeshLab / libigl must not outlive a killed parent
     clock = lambda: (time.perf_counter(), time.process_time())  # noqa: E731
     t0 = clock()
     try:
-        ml = _MeshLab()
+        ml = _session(engine)
         if role == "ab":
             n = sample_count(len(Fa), len(Fa), samples_per_face, max_samples)
             ml.set_cloud(sample_surface(Va, Fa, n, seed, spatial=True))
@@ -262,7 +329,7 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples):
         n_b = sample_count(len(Fa), len(Fb), samples_per_face, max_samples)
         if role == "ab":
             if n_b != n:  # B has more faces than A: more samples than prepared
-                ml = _MeshLab()
+                ml = _session(engine)
                 ml.set_cloud(sample_surface(Va, Fa, n_b, seed, spatial=True))
             ml.set_target(Vb, Fb)
         else:
@@ -302,8 +369,8 @@ class PendingDistance:
 
     With ``workers=2`` both directions' processes are forked at once and do what needs A alone
     while the caller makes B (``swfg.evaluate``: the reconstruction, ~7 CPU-s at 1M faces, on the
-    other core): A's samples are drawn and handed to MeshLab (direction A→B), and A is handed to
-    MeshLab as the target of direction B→A. :meth:`to` then sends B to both and waits. The
+    other core): A's samples are drawn and handed to the engine (direction A→B), and A is made
+    the engine's target of direction B→A. :meth:`to` then sends B to both and waits. The
     numbers are those of ``surface_distance(Va, Fa, Vb, Fb, ...)`` (tested). With ``workers=1``
     everything happens in :meth:`to`. Use as a context manager: leaving it without :meth:`to`
     (an N.A. reconstruction, an error) stops the workers.
@@ -313,9 +380,11 @@ class PendingDistance:
     """
 
     def __init__(self, Va, Fa, samples_per_face: float = 10, seed: int = 0, workers: int = 1,
-                 max_samples: int | None = MAX_SAMPLES):
+                 max_samples: int | None = MAX_SAMPLES, engine: str = ENGINES[0]):
+        _session(engine)  # an unknown engine fails here, not in a worker
         self.Va, self.Fa = np.asarray(Va, dtype=np.float64), np.asarray(Fa, dtype=np.int64)
         self.samples_per_face, self.seed, self.max_samples = samples_per_face, seed, max_samples
+        self.engine = engine
         self.procs, self.timing, self.sent = [], None, False
         if workers > 1:
             import multiprocessing
@@ -324,7 +393,8 @@ class PendingDistance:
             for role in ("ab", "ba"):
                 parent, child = ctx.Pipe()
                 p = ctx.Process(target=_worker, daemon=True, name=f"swfg-distance-{role}",
-                                args=(role, child, os.getpid(), self.Va, self.Fa, samples_per_face, seed, max_samples))
+                                args=(role, child, os.getpid(), self.Va, self.Fa, samples_per_face, seed,
+                                      max_samples, engine))
                 p.start()
                 child.close()
                 self.procs.append((p, parent))
@@ -335,8 +405,8 @@ class PendingDistance:
         maxdist = _maxdist(self.Va, Vb)
         n = sample_count(len(self.Fa), len(Fb), self.samples_per_face, self.max_samples)
         if not self.procs:
-            ab = _direction(self.Va, self.Fa, Vb, Fb, n, self.seed, maxdist)
-            ba = _direction(Vb, Fb, self.Va, self.Fa, n, self.seed + 1, maxdist)
+            ab = _direction(self.Va, self.Fa, Vb, Fb, n, self.seed, maxdist, self.engine)
+            ba = _direction(Vb, Fb, self.Va, self.Fa, n, self.seed + 1, maxdist, self.engine)
         else:
             for p, conn in self.procs:
                 if p.is_alive():  # a dead worker's reply says why (EOF below)
@@ -345,7 +415,7 @@ class PendingDistance:
             (ab, t_ab), (ba, t_ba) = (self._reply(p, conn) for p, conn in self.procs)
             self.close()
             self.timing = {"ab": t_ab, "ba": t_ba}
-        return _pooled(ab, ba, self.samples_per_face, self.seed, self.max_samples)
+        return _pooled(ab, ba, self.samples_per_face, self.seed, self.max_samples, self.engine)
 
     @staticmethod
     def _reply(p, conn):
@@ -384,14 +454,16 @@ class PendingDistance:
 
 
 def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0,
-                     workers: int = 1, max_samples: int | None = MAX_SAMPLES) -> dict:
+                     workers: int = 1, max_samples: int | None = MAX_SAMPLES,
+                     engine: str = ENGINES[0]) -> dict:
     """Symmetric Hausdorff distance and RMS between meshes A and B (Eq. 4–6).
 
     Each direction samples one mesh (:func:`sample_surface`: vertices + edges + faces,
     :func:`sample_count` samples: ``samples_per_face × max(m_a, m_b)``, at most ``max_samples``)
-    and measures every sample's distance to the other mesh's surface with MeshLab
-    (``get_hausdorff_distance`` on the sample cloud, ``maxdist`` = 2 × the diagonal of both
-    meshes' joint bounding box, so nothing is clipped).
+    and measures every sample's exact distance to the other mesh's surface: with libigl's AABB
+    tree (:func:`point_sq_distances`, the default) or with MeshLab (``engine="meshlab"``:
+    ``get_hausdorff_distance`` on the sample cloud, ``maxdist`` = 2 × the diagonal of both
+    meshes' joint bounding box, so nothing is clipped). See :data:`ENGINES`.
 
     Sampling is ours and seeded, not MeshLab's: MeshLab's own sampler draws from one
     process-global generator with no seed parameter, so its result depends on how many
@@ -399,7 +471,8 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
 
     Precision: MeshLab's point-to-face distance has a floor of a few 1e-8 (relative to the
     coordinates' scale) at rare samples — a mesh against itself gave 2.7e-8 at one of 51,200
-    samples on the unit sphere — so ``H < 1e-7`` is "equal" in practice.
+    samples on the unit sphere — so ``H < 1e-7`` is "equal" in practice; libigl's is double
+    precision.
 
     Parameters
     ----------
@@ -408,17 +481,20 @@ def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0
     samples_per_face : samples per direction per face of the larger mesh
     seed : sampling seed (direction A→B uses ``seed``, B→A ``seed + 1``)
     workers : 2 measures the two directions in two forked processes (same result, about half the
-        wall time; pymeshlab holds the GIL, so threads would not help)
+        wall time; pymeshlab and libigl's bindings hold the GIL, so Python threads would not help;
+        libigl's own threads follow ``IGL_NUM_THREADS``, default: all cores)
     max_samples : cap of the samples per direction (:data:`MAX_SAMPLES`; None: no cap)
+    engine : "libigl" or "meshlab" (:data:`ENGINES`)
 
     Returns
     -------
     dict with ``hausdorff`` (max of both directions), ``rms`` (pooled over both directions'
     samples: sqrt of the sample-weighted mean of squared distances), ``mean`` (pooled),
     one-sided ``h_ab, h_ba, rms_ab, rms_ba, mean_ab, mean_ba``, ``n_samples_ab, n_samples_ba``;
-    ``ab`` means samples on A measured to B. Distances are in the meshes' units.
+    ``ab`` means samples on A measured to B; ``distance_engine``. Distances are in the meshes'
+    units.
     """
-    with PendingDistance(Va, Fa, samples_per_face, seed, workers, max_samples) as pending:
+    with PendingDistance(Va, Fa, samples_per_face, seed, workers, max_samples, engine) as pending:
         return pending.to(Vb, Fb)
 
 

@@ -378,12 +378,9 @@ def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face:
 def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: float = 1.0,
               cache: dict | None = None) -> float:
     """Symmetric Hausdorff distance of two meshes on the samples of
-    :func:`swfg.metrics.surface_distance` (same count, same seeds), each sample's distance to
-    the other surface exact (libigl's AABB point-to-triangle query) instead of MeshLab's.
-
-    The reported metrics stay MeshLab's; this is the search's internal objective. It equals
-    ``surface_distance(...)["hausdorff"]`` up to MeshLab's floor of a few 1e-8 (tested), costs
-    about as much per sample, and keeps pymeshlab (~70 MB resident) out of an extraction.
+    :func:`swfg.metrics.surface_distance` (same count, same seeds, the same libigl distances:
+    :func:`swfg.metrics.point_sq_distances`), or a quantile of the pooled distances; no sample
+    cap, and everything in this process (the search's proxy meshes are small).
 
     Parameters
     ----------
@@ -403,20 +400,17 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     """
     import igl
 
-    from .metrics import sample_surface
-
-    def c64(X, dtype):
-        return np.ascontiguousarray(X, dtype=dtype)
+    from .metrics import point_sq_distances, sample_surface
 
     n = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
     cache = {} if cache is None else cache
     if cache.get("n") != n:
         tree = igl.AABB()
-        tree.init(c64(Va, np.float64), c64(Fa, np.int64))
+        tree.init(np.ascontiguousarray(Va, dtype=np.float64), np.ascontiguousarray(Fa, dtype=np.int64))
         cache.update(n=n, Pa=sample_surface(Va, Fa, n, seed), tree=tree)
     Pa, tree = cache["Pa"], cache["tree"]
-    da = igl.point_mesh_squared_distance(Pa, c64(Vb, np.float64), c64(Fb, np.int64))[0]
-    db = tree.squared_distance(c64(Va, np.float64), c64(Fa, np.int64), sample_surface(Vb, Fb, n, seed + 1))[0]
+    da = point_sq_distances(Pa, Vb, Fb)
+    db = point_sq_distances(sample_surface(Vb, Fb, n, seed + 1), Va, Fa, tree)
     d = np.sqrt(np.concatenate([da, db]))
     return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
 

@@ -128,3 +128,17 @@ def test_two_distance_workers_started_before_the_reconstruction_give_the_same_re
     empty = wfm.Wireframe([], mesh=wf.mesh)
     na = evaluate(V, F, empty, workers=2)
     assert na["status"] == "na" and na["hausdorff"] is None
+
+
+def test_the_distance_engine_is_a_setting_and_is_recorded(files):
+    """``metrics: {engine: meshlab}`` reaches evaluate; both engines give the same record to
+    MeshLab's precision, and the record names the one that measured it."""
+    from swfg.harness.config import evaluate_params
+
+    assert evaluate_params({})["engine"] == "libigl"
+    assert evaluate_params({"metrics": {"engine": "meshlab"}})["engine"] == "meshlab"
+    d, mesh, wire, V, F, wf = files
+    lib, ml = (evaluate(V, F, wf, engine=e) for e in ("libigl", "meshlab"))
+    assert (lib["distance_engine"], ml["distance_engine"]) == ("libigl", "meshlab")
+    for k in ("hausdorff", "rms", "mean"):
+        assert lib[k] == pytest.approx(ml[k], rel=1e-7), k

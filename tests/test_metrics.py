@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from swfg.metrics import curve_metrics, measure, sample_chains, sample_surface, surface_distance
+from swfg.metrics import ENGINES, curve_metrics, measure, sample_chains, sample_surface, surface_distance
 from swfg.wireframe import Curve, Wireframe
 
 
@@ -17,9 +17,11 @@ def sphere():
     return np.asarray(tm.vertices), np.asarray(tm.faces)
 
 
-def test_sphere_against_scaled_sphere(sphere):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_sphere_against_scaled_sphere(sphere, engine):
     V, F = sphere
-    d = surface_distance(V, F, V * 1.01, F)
+    d = surface_distance(V, F, V * 1.01, F, engine=engine)
+    assert d["distance_engine"] == engine
     assert d["hausdorff"] == pytest.approx(0.01, rel=0.05)
     assert d["rms"] == pytest.approx(0.01, rel=0.05)
     for k in ("h_ab", "h_ba", "rms_ab", "rms_ba", "mean_ab", "mean_ba"):
@@ -27,22 +29,24 @@ def test_sphere_against_scaled_sphere(sphere):
     assert d["hausdorff"] == max(d["h_ab"], d["h_ba"])
 
 
-def test_one_sided_values_of_a_part_against_the_whole(sphere):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_one_sided_values_of_a_part_against_the_whole(sphere, engine):
     V, F = sphere
     part = F[V[F].mean(axis=1)[:, 2] > 0]  # upper hemisphere (same vertex array)
-    d = surface_distance(V, part, V, F)
+    d = surface_distance(V, part, V, F, engine=engine)
     assert d["h_ab"] < 1e-9 and d["rms_ab"] < 1e-9  # every point of the part lies on the whole
     assert d["h_ba"] > 0.9  # the south pole is ~1 from the hemisphere's rim
     assert d["hausdorff"] == d["h_ba"]
 
 
-def test_identical_meshes_are_at_zero(sphere):
+@pytest.mark.parametrize("engine, floor", [("libigl", 1e-12), ("meshlab", 1e-7)])
+def test_identical_meshes_are_at_zero(sphere, engine, floor):
     V, F = sphere
     for seed in (0, 1):
-        d = surface_distance(V, F, V, F, seed=seed)
+        d = surface_distance(V, F, V, F, seed=seed, engine=engine)
         # MeshLab's point-to-face distance has a floor of a few 1e-8 at rare samples (seed 1
-        # hits one: 2.7e-8 on the unit sphere; swfg.metrics docstring)
-        assert d["hausdorff"] < 1e-7 and d["rms"] < 1e-9
+        # hits one: 2.7e-8 on the unit sphere; swfg.metrics docstring); libigl's is double
+        assert d["hausdorff"] < floor and d["rms"] < 1e-9
 
 
 def test_sample_counts_pooling_and_seed(sphere):
@@ -161,18 +165,58 @@ def test_two_workers_give_the_same_numbers():
     assert surface_distance(*args, workers=2) == surface_distance(*args, workers=1)
 
 
-def test_chunked_meshlab_calls_pool_to_the_one_call_numbers(sphere):
-    """The cloud goes to MeshLab in chunks (memory at 1M faces): max, mean and RMS pooled over
+@pytest.mark.parametrize("engine", ENGINES)
+def test_chunked_calls_pool_to_the_one_call_numbers(sphere, engine):
+    """The cloud goes to the engine in chunks (memory at 1M faces): max, mean and RMS pooled over
     the chunks equal one call's over the same samples (MeshLab sums in its own precision, so
     mean / RMS to ~1e-8 relative; at 1M faces chunking changed them by 5e-9 / 2e-8)."""
     from swfg.metrics import _one_side
 
     V, F = sphere
     P = sample_surface(V * 1.01, F, 20_000, seed=2)
-    one = _one_side(P, V, F, 10.0)
-    chunked = _one_side(P, V, F, 10.0, chunk=3_000)  # 7 calls, the last one short
+    one = _one_side(P, V, F, 10.0, engine=engine)
+    chunked = _one_side(P, V, F, 10.0, chunk=3_000, engine=engine)  # 7 calls, the last one short
     assert chunked[0] == one[0] and chunked[3] == one[3] == len(P)
-    assert chunked[1:3] == pytest.approx(one[1:3], rel=1e-7)
+    assert chunked[1:3] == pytest.approx(one[1:3], rel=1e-7 if engine == "meshlab" else 1e-15)
+
+
+def test_both_engines_give_the_exact_distances_far_and_near():
+    """Points at known distances from a flat square (two triangles): above its interior the
+    distance is the height, beside it the distance to its edge or corner. Both engines give
+    them (an answer computed here, not by either engine), near the square and up to 3 diagonals
+    away, where MeshLab's grid search costs most (swfg.metrics.ENGINES)."""
+    from swfg.metrics import _one_side
+
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+    F = np.array([[0, 1, 2], [0, 2, 3]])
+    rng = np.random.default_rng(7)
+    P = np.column_stack([rng.uniform(-2, 3, 5000), rng.uniform(-2, 3, 5000), rng.uniform(-3, 3, 5000)])
+    outside = np.column_stack([np.maximum(0, np.maximum(-P[:, 0], P[:, 0] - 1)),
+                               np.maximum(0, np.maximum(-P[:, 1], P[:, 1] - 1))])
+    d = np.sqrt((outside ** 2).sum(axis=1) + P[:, 2] ** 2)
+    want = (d.max(), d.mean(), np.sqrt((d ** 2).mean()), len(P))
+    for engine in ENGINES:
+        got = _one_side(P, V, F, 20.0, engine=engine)
+        assert got[3] == want[3]
+        assert got[:3] == pytest.approx(want[:3], rel=1e-7), engine
+
+
+def test_engines_agree_on_a_real_part(hexme_dir):
+    """Regression on a real CAD part (labelled so): the mesh against a coarse surface of it
+    (quadric-decimated to 2 %, far off in places). libigl and MeshLab measure the same samples
+    to a few 1e-8 relative: the default engine is libigl for speed, and MeshLab's numbers are
+    one option away."""
+    import fast_simplification
+
+    from swfg.mesh import load_mesh
+
+    V, F, _ = load_mesh(hexme_dir / "i01o_m1.step", 6000)
+    Vb, Fb = fast_simplification.simplify(V, F, target_reduction=0.98)
+    lib, ml = (surface_distance(V, F, Vb, Fb, samples_per_face=5, engine=e) for e in ENGINES)
+    assert lib["hausdorff"] > 1e-3  # a real difference to measure
+    for k in ("hausdorff", "rms", "mean", "h_ab", "h_ba", "rms_ab", "rms_ba"):
+        assert lib[k] == pytest.approx(ml[k], rel=1e-7), k
+    assert lib["n_samples_ab"] == ml["n_samples_ab"] and lib["n_samples_ba"] == ml["n_samples_ba"]
 
 
 def test_sample_surface_does_not_depend_on_the_block_size(monkeypatch):
@@ -186,7 +230,8 @@ def test_sample_surface_does_not_depend_on_the_block_size(monkeypatch):
     assert np.array_equal(sample_surface(V, F, 30_000, seed=4), whole)
 
 
-def test_spatial_sampling_is_the_same_points_and_distances(sphere):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_spatial_sampling_is_the_same_points_and_distances(sphere, engine):
     """MeshLab gets the samples (and the target) in spatial order for speed: the same points,
     the same Hausdorff distance, mean / RMS to MeshLab's summation precision."""
     V, F = sphere
@@ -196,7 +241,7 @@ def test_spatial_sampling_is_the_same_points_and_distances(sphere):
     assert np.array_equal(np.unique(P, axis=0), np.unique(S, axis=0))
     from swfg.metrics import _one_side
 
-    a, b = _one_side(P * 1.01, V, F, 10.0), _one_side(S * 1.01, V, F, 10.0)
+    a, b = _one_side(P * 1.01, V, F, 10.0, engine=engine), _one_side(S * 1.01, V, F, 10.0, engine=engine)
     assert a[0] == b[0] and a[3] == b[3]
     assert a[1:3] == pytest.approx(b[1:3], rel=1e-7)
 
@@ -237,16 +282,23 @@ def test_pending_distance_prepares_a_in_workers_and_matches(sphere):
     assert not any(p.is_alive() for p in procs) and time.perf_counter() - t0 < 10
 
 
-def test_a_failing_worker_raises_with_its_traceback(sphere, monkeypatch):
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_failing_worker_raises_with_its_traceback(sphere, monkeypatch, engine):
     import swfg.metrics as M
 
     def broken(self, maxdist):
-        raise ValueError("boom in MeshLab")
+        raise ValueError(f"boom in {engine}")
 
-    monkeypatch.setattr(M._MeshLab, "measure", broken)  # the forked workers inherit it
+    for cls in (M._MeshLab, M._Libigl):
+        monkeypatch.setattr(cls, "measure", broken)  # the forked workers inherit it
     V, F = sphere
-    with pytest.raises(RuntimeError, match="boom in MeshLab"):
-        M.surface_distance(V, F, V * 1.01, F, workers=2)
+    with pytest.raises(RuntimeError, match=f"boom in {engine}"):
+        M.surface_distance(V, F, V * 1.01, F, workers=2, engine=engine)
+
+
+def test_an_unknown_engine_is_named():
+    with pytest.raises(ValueError, match="unknown distance engine 'cgal'"):
+        surface_distance(np.eye(3), np.array([[0, 1, 2]]), np.eye(3), np.array([[0, 1, 2]]), engine="cgal")
 
 
 def test_workers_after_gmsh_reset_sigpipe(sphere):

@@ -41,7 +41,7 @@ def select_models(config: dict) -> dict:
 def settings(config: dict) -> dict:
     """The evaluation settings, library defaults filled in: ``reconstruction`` (method,
     sharp_ratio_threshold, sharp_angle_deg) and ``metrics`` (samples_per_face, max_samples,
-    gt_spacing, gt_taus)."""
+    engine, gt_spacing, gt_taus)."""
     from ..evaluate import evaluate
     from ..wireframe import SHARP_ANGLE_DEG
 
@@ -50,7 +50,7 @@ def settings(config: dict) -> dict:
     rec = {"method": d["reconstruction"], "sharp_ratio_threshold": d["sharp_ratio_threshold"],
            "sharp_angle_deg": SHARP_ANGLE_DEG, **(config.get("reconstruction") or {})}
     met = {"samples_per_face": d["samples_per_face"], "max_samples": d["max_samples"],
-           "gt_spacing": d["gt_spacing"],
+           "engine": d["engine"], "gt_spacing": d["gt_spacing"],
            "gt_taus": list(d["taus"]), **(config.get("metrics") or {})}
     return {"reconstruction": rec, "metrics": met, "seed": config.get("seed", 0)}
 
@@ -326,7 +326,7 @@ def evaluate_params(config: dict) -> dict:
     rec, met = s["reconstruction"], s["metrics"]
     return {"reconstruction": rec["method"], "sharp_ratio_threshold": rec["sharp_ratio_threshold"],
             "samples_per_face": met["samples_per_face"], "max_samples": met["max_samples"],
-            "seed": s["seed"], "gt_spacing": met["gt_spacing"], "taus": list(met["gt_taus"])}
+            "engine": met["engine"], "seed": s["seed"], "gt_spacing": met["gt_spacing"], "taus": list(met["gt_taus"])}
 
 
 def paper_patches(model: str, spec: dict):

@@ -163,9 +163,10 @@ def _run_child(job: dict, log) -> str | None:
 
 def _child_env(threads: int) -> dict:
     """Pin the child's thread pools to the job's ``threads`` so parallel jobs do not
-    oversubscribe the cores (BLAS, OpenMP, numba)."""
+    oversubscribe the cores (BLAS, OpenMP, numba, libigl's parallel_for)."""
     env = dict(os.environ, MPLBACKEND="Agg")
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS",
+                "IGL_NUM_THREADS"):
         env[var] = str(max(1, int(threads or 1)))
     return env
 
