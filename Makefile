@@ -11,9 +11,13 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-# Reinstall whenever pyproject.toml changes.
+# Reinstall whenever pyproject.toml changes. pip byte-compiles serially (48 of its 86 s on a fresh
+# clone here); compileall does the same on every core (26 s), and the project's own packages
+# too, which every job process imports and nothing would cache where PYTHONDONTWRITEBYTECODE is
+# set. Like pip, it skips a file that does not compile (its output is a cache, not the install).
 $(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install --quiet -e ".[test]"
+	$(BIN)/pip install --quiet --no-compile -e ".[test]"
+	$(BIN)/python -m compileall -q -j 0 $$($(BIN)/python -c "import sysconfig as s; print(*sorted({s.get_path('purelib'), s.get_path('platlib')}))") swfg baselines >/dev/null || true
 	touch $@
 
 reproduce: $(STAMP)

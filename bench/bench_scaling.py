@@ -12,7 +12,7 @@ Meshes, two families (``SCALING_FAMILIES=torus,cad`` to run some), each at 25k, 
 - ``cad``: the HexMe part ``i01o_m1.step`` meshed by gmsh to each size (:func:`bench.common.cad_mesh`;
   the gmsh filleted box without the shared data); ``evaluate`` measures the dihedral baseline's
   wireframe (1.6 % of the vertices pinned at 1M, ``cycles``): a graded CAD mesh, on which
-  MeshLab's closest-point queries cost about twice as much per sample as on the torus.
+  MeshLab's closest-point queries (the engine until 2026-12-17) cost about twice as much per sample as on the torus.
 
 Each (series, size) point runs in a fresh interpreter (``python -m bench.bench_scaling --point
 ...``) and is measured from outside: wall time, CPU time of the process and all its children
