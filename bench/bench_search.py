@@ -13,7 +13,12 @@ Memory (issue 14 item 3): peak RSS of one SWFG extraction job with the search at
 (the stand-ins of that size), measured as the workflow's extract job runs it — a fresh interpreter
 reading the mesh PLY, :func:`swfg.methods.run`, :func:`swfg.methods.write_outputs` — by the
 child's own ``VmHWM`` (``ru_maxrss`` of a child carries over its parent's peak across fork +
-exec), with the RSS right after the imports and which heavy libraries the job loaded.
+exec), with the RSS right after the imports and which heavy libraries the job loaded. Beside it,
+sampled every 5 ms, the peak of the job's private memory (``RssAnon``) and the file-backed part
+at the RSS peak (``RssFile``: mostly the shared libraries' pages, numba's 179 MB
+``libllvmlite.so`` first; how many of them count depends on the page cache — the same job on
+the same mesh had 105 MB of them in a venv installed hours before and 157 MB in one installed
+minutes before, so its VmHWM was 251 or 304 MB with the same 146 MB private).
 """
 from __future__ import annotations
 
@@ -30,11 +35,25 @@ HEAVY = ("numba", "scipy", "pymeshlab", "trimesh", "networkx", "pypardiso", "igl
 
 #: one extract job in a fresh interpreter: mesh PLY in, outputs written, peak RSS (VmHWM) out
 JOB = """
-import json, sys, tempfile
+import json, sys, tempfile, threading, time
+
+def status(*keys):
+    with open("/proc/self/status") as f:
+        d = {{l.split(":")[0]: int(l.split()[1]) / 1024 for l in f if l.startswith(keys)}}
+    return [d[k] for k in keys]
 
 def hwm():
-    with open("/proc/self/status") as f:
-        return next(int(l.split()[1]) for l in f if l.startswith("VmHWM")) / 1024
+    return status("VmHWM")[0]
+
+peak = [0.0, 0.0, 0.0]  # RSS, its file-backed part then, private (anon) peak
+def watch():
+    while True:
+        rss, anon, file = status("VmRSS", "RssAnon", "RssFile")
+        if rss > peak[0]:
+            peak[0], peak[1] = rss, file
+        peak[2] = max(peak[2], anon)
+        time.sleep(0.005)
+threading.Thread(target=watch, daemon=True).start()
 
 from swfg import methods
 from swfg.mesh import load_mesh
@@ -45,6 +64,7 @@ d = tempfile.mkdtemp()
 methods.write_outputs(ext, V, d + "/w.json", d + "/w.obj", d + "/p.npz")
 t = ext.wireframe.timing["measured"]
 print(json.dumps({{"n_faces": len(F), "peak_rss_mb": round(hwm(), 1), "rss_after_imports_mb": round(imports, 1),
+                  "peak_private_mb": round(peak[2], 1), "file_backed_at_peak_mb": round(peak[1], 1),
                   "wall_s": round(t["wall_s"], 3), "cpu_s": round(t["cpu_s"], 3), "n_chosen": int(ext.n_proxies),
                   "loaded": [m for m in {heavy!r} if m in sys.modules]}}))
 """
@@ -83,7 +103,9 @@ def run() -> dict:
             memory.append({"name": r["name"], **job_memory(CACHE / f"{r['name']}.ply")})
             checks[f"{r['name']}_job_peak_rss_mb<={RSS_BAR_MB:.0f}"] = memory[-1]["peak_rss_mb"] <= RSS_BAR_MB
             print(f"  {r['name']:10s} extract job: peak RSS {memory[-1]['peak_rss_mb']:.0f} MB "
-                  f"({memory[-1]['rss_after_imports_mb']:.0f} MB after imports), loaded {memory[-1]['loaded']}",
+                  f"({memory[-1]['rss_after_imports_mb']:.0f} MB after imports; private peak "
+                  f"{memory[-1]['peak_private_mb']:.0f} MB, file-backed at the peak "
+                  f"{memory[-1]['file_backed_at_peak_mb']:.0f} MB), loaded {memory[-1]['loaded']}",
                   flush=True)
     return {"models": models, "memory": memory, "checks": checks,
             "bars": {"paper_table3": "SWFG column", "fixed_factor": FIXED_FACTOR, "job_peak_rss_mb": RSS_BAR_MB}}
