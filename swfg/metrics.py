@@ -133,10 +133,10 @@ MESHLAB_CHUNK = MAX_SAMPLES
 
 #: the point-to-surface distance engines of :func:`surface_distance`, the default first. Both
 #: measure the exact distance of each of our samples to the other surface's nearest triangle, and
-#: agree to a few 1e-8 relative (tests/test_metrics.py; MeshLab's floor). libigl's AABB tree
-#: costs ~1-2 µs per sample at any distance; MeshLab's uniform grid searches shells of cells out
-#: to the nearest face, so a sample at distance d costs ~(d / cell)^3: 164 µs per sample on a
-#: far-off reconstruction (sofa, dihedral 10°: 81 CPU-s for one direction, libigl 3.8 s).
+#: agree to a few 1e-8 relative (tests/test_metrics.py; MeshLab's floor). MeshLab's uniform
+#: grid searches shells of cells out to the nearest face, so a sample at distance d costs
+#: ~(d / cell)^3: on a far-off reconstruction (sofa, dihedral 10°, H = 0.23) one direction took
+#: 81 CPU-s, 163 µs per sample, and libigl 7.2 s (14.5 µs); near a surface both take ~1.5-4 µs.
 ENGINES = ("libigl", "meshlab")
 
 #: points per libigl query: its outputs (index, closest point: 32 B a point) stay ~32 MB
