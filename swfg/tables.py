@@ -215,7 +215,20 @@ def table2(df, p):
             "paper_table2). " + RECON_NOTE + " So read H with the wireframe's size, and compare "
             "methods at one size in table2_budget. Our RMS pools both directions' squared "
             "distances; the paper's RMS exceeds its Hausdorff in some cells, so it is not the "
-            "RMS of the same distances.")
+            "RMS of the same distances. " + distance_note(df))
+
+
+def distance_note(df) -> str:
+    """How the distances of ``df``'s rows were measured (samples per face, cap, engine), from the
+    records themselves."""
+    def values(col):  # a column with N.A. rows is float: 10.0 is written 10
+        return sorted({str(int(v)) if isinstance(v, float) and v.is_integer() else str(v)
+                       for v in df[col].dropna()}) if col in df else []
+
+    spf, cap, engine = values("samples_per_face"), values("max_samples"), values("distance_engine")
+    return (f"Each direction: {' / '.join(spf) or '?'} seeded samples per face of the larger mesh "
+            f"(at most {' / '.join(cap) or 'no cap'} per direction), each sample's exact distance "
+            f"to the other surface by {' / '.join(engine) or '?'} (swfg.metrics.ENGINES).")
 
 
 def table3(df, p):
@@ -492,7 +505,7 @@ def table2_budget(df, p):
             "model (ties all count; N.A. with fewer than two numbers); the summary row counts them "
             "and gives the geometric mean of H and RMS over the models where every method has a "
             "number (methods without any number left out of that rule). "
-            + RECON_NOTE)
+            + RECON_NOTE + " " + distance_note(df))
 
 
 def write_study_table(name: str, summary_csv, outputs: dict, params: dict) -> None:

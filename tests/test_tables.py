@@ -189,3 +189,14 @@ def test_tables_job_for_every_mix_of_statuses(tmp_path, statuses):
         assert st.loc[model, "Reason"] == ("" if status == "ok" else "why")
     t1 = pd.read_csv(outputs["table1_patches_csv"], comment="#", keep_default_na=False).set_index("Model")
     assert t1.loc["gear", "Patches (paper)"] == "43" and t1.loc["part", "Patches (paper)"] == "N.A."
+
+
+def test_distance_note_says_how_the_records_were_measured():
+    """The Table 2 and table2_budget captions state the sampling and the distance engine as the
+    records give them (both engines named when a table mixes them)."""
+    df = pd.DataFrame({"samples_per_face": [10, 10, None], "max_samples": [3_000_000, 3_000_000, None],
+                       "distance_engine": ["libigl", "meshlab", None]})
+    note = tables.distance_note(df)
+    assert "10 seeded samples per face" in note and "at most 3000000" in note
+    assert "libigl / meshlab" in note
+    assert "by libigl (" in tables.distance_note(df.iloc[:1])
