@@ -119,8 +119,8 @@ def _blocks(P, offset, k, size=1 << 20):
 
 #: samples per direction beyond which :func:`surface_distance` stops adding samples with the face
 #: count (``samples_per_face`` × faces up to 300k faces at 10 per face; this many beyond). A
-#: protocol choice for large meshes (README, "Hausdorff / RMS"): MeshLab measures ~2.5-3 µs per
-#: sample, so 10 per face at 1M faces is 10M samples and 30 CPU-s per direction; at 3M the
+#: protocol choice for large meshes (README, "Hausdorff / RMS"): either engine measures ~2.5-3 µs
+#: per sample there, so 10 per face at 1M faces is 10M samples and 30 CPU-s per direction; at 3M the
 #: face samples of a 1M-face mesh are still 1.25 per face (vertices all, edges 0.8 each).
 MAX_SAMPLES = 3_000_000
 
@@ -143,6 +143,15 @@ ENGINES = ("libigl", "meshlab")
 IGL_CHUNK = 1 << 20
 
 
+def aabb_tree(V, F):
+    """libigl's AABB tree of the surface ``(V, F)`` (pass the same arrays to its queries)."""
+    import igl
+
+    tree = igl.AABB()
+    tree.init(np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64))
+    return tree
+
+
 def point_sq_distances(P, V, F, tree=None, chunk: int = IGL_CHUNK) -> np.ndarray:
     """Squared distance of every point to the surface ``(V, F)``: libigl's AABB tree, exact
     point-to-triangle distance in double precision.
@@ -151,20 +160,16 @@ def point_sq_distances(P, V, F, tree=None, chunk: int = IGL_CHUNK) -> np.ndarray
     ----------
     P : (k, 3) float — the points
     V : (n, 3) float, F : (m, 3) int — the surface (contiguous float64 / int64 avoid a copy)
-    tree : ``igl.AABB`` already built on ``(V, F)`` (built here when None)
+    tree : :func:`aabb_tree` of ``(V, F)`` (built here when None)
     chunk : points per query (bounds libigl's temporaries)
 
     Returns
     -------
     (k,) float64
     """
-    import igl
-
     V, F = np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
     P = np.ascontiguousarray(P, dtype=np.float64)
-    if tree is None:
-        tree = igl.AABB()
-        tree.init(V, F)
+    tree = aabb_tree(V, F) if tree is None else tree
     out = np.empty(len(P))
     for s0 in range(0, len(P), chunk):
         out[s0:s0 + chunk] = tree.squared_distance(V, F, P[s0:s0 + chunk])[0]
@@ -244,11 +249,8 @@ class _Libigl:
     built as soon as the target is known."""
 
     def set_target(self, V, F):
-        import igl
-
         self.V, self.F = np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F, dtype=np.int64)
-        self.tree = igl.AABB()
-        self.tree.init(self.V, self.F)
+        self.tree = aabb_tree(self.V, self.F)
 
     def set_cloud(self, P, chunk: int = IGL_CHUNK):
         self.P, self.chunk = P, min(chunk, IGL_CHUNK)
@@ -269,10 +271,10 @@ def _one_side(P, V, F, maxdist, chunk: int = MESHLAB_CHUNK, engine: str = ENGINE
     """Distances of the points ``P`` (k, 3) to the surface ``(V, F)`` by ``engine``, in chunks
     of ``chunk`` points: (max, mean, RMS, k).
 
-    The points are best in spatial order (:func:`sample_surface` with ``spatial``; MeshLab's
-    target is renumbered so too): consecutive queries then hit the same cells / tree nodes.
-    MeshLab: 10M samples at 1M faces took 2.5 µs each in spatial order, 4.6 µs in vertex / edge /
-    face id order and 12 µs shuffled."""
+    MeshLab wants the points in spatial order (:func:`sample_surface` with ``spatial``; its
+    target is renumbered so too): consecutive grid queries then hit the same cells. 10M samples
+    at 1M faces took it 2.5 µs each in spatial order, 4.6 µs in vertex / edge / face id order and
+    12 µs shuffled. libigl showed no clear difference either way (roller, sofa, latch)."""
     ml = _session(engine)
     ml.set_target(V, F)
     ml.set_cloud(P, chunk)
@@ -429,7 +431,7 @@ class PendingDistance:
 
     def close(self):
         """Stop the workers (idempotent): unless B was sent, they are told there is nothing to
-        measure; any still running a second later (one still handing A to MeshLab) is killed."""
+        measure; any still running a second later (one still preparing A's side) is killed."""
         for p, conn in self.procs:
             # never write to a worker that has exited: a process that ran gmsh has SIGPIPE at
             # its default (gmsh.initialize resets it), which would end this process silently

@@ -380,8 +380,8 @@ def collapsed_components(V, F, topo: Topology) -> list[tuple[int, float]]:
     of a cube) or one straight edge makes the fair surface fold onto that loop's disc from both
     sides, or onto the edge: the paper's
     "the reconstruction process would diverge and no meaningful results can be obtained". Such a
-    surface is N.A.; measuring it would also be meaningless (and MeshLab's grid search over a
-    flat, overlapping target takes minutes). Uses connectivity and the reconstruction only.
+    surface is N.A.; measuring it would also be meaningless (and took MeshLab's grid search over
+    such a flat, overlapping target minutes). Uses connectivity and the reconstruction only.
     """
     comp = topo.face_components
     n_comp = int(comp.max()) + 1

@@ -398,16 +398,12 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     -------
     float, in the meshes' units
     """
-    import igl
+    from .metrics import aabb_tree, point_sq_distances, sample_count, sample_surface
 
-    from .metrics import point_sq_distances, sample_surface
-
-    n = int(np.ceil(samples_per_face * max(len(Fa), len(Fb))))
+    n = sample_count(len(Fa), len(Fb), samples_per_face, max_samples=None)
     cache = {} if cache is None else cache
     if cache.get("n") != n:
-        tree = igl.AABB()
-        tree.init(np.ascontiguousarray(Va, dtype=np.float64), np.ascontiguousarray(Fa, dtype=np.int64))
-        cache.update(n=n, Pa=sample_surface(Va, Fa, n, seed), tree=tree)
+        cache.update(n=n, Pa=sample_surface(Va, Fa, n, seed), tree=aabb_tree(Va, Fa))
     Pa, tree = cache["Pa"], cache["tree"]
     da = point_sq_distances(Pa, Vb, Fb)
     db = point_sq_distances(sample_surface(Vb, Fb, n, seed + 1), Va, Fa, tree)

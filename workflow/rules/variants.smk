@@ -10,7 +10,7 @@
 # with its reason and the others go on. Each distinct wireframe is evaluated once: a point whose
 # wireframe equals the method's own run's or an earlier point's takes that evaluation (the
 # dihedral thresholds 10-45° give the same edges on most CAD stand-ins). One job per point cost
-# ~2 s of interpreter start-up and imports (numpy, scipy, trimesh, libigl) plus the mesh load
+# ~2 s of interpreter start-up and imports (numpy, scipy, trimesh, pymeshlab then) plus the mesh load
 # per point: as much as the work of most points, and over the time budget of `make reproduce`.
 # (variant_file, variant_groups, study_points: workflow/rules/common.smk)
 
