@@ -21,9 +21,11 @@ Each (series, size) point runs in a fresh interpreter (``python -m bench.bench_s
 200 ms: the two distance workers run at the same time and share their parent's pages). The
 load average is recorded beside each point, since the machine is shared.
 
-Series are ``SERIES`` (``SCALING_SERIES=swfg_fixed,swfg_search`` to run some): name → callable ``fn(mesh_path, wire_path, workdir) -> dict`` run inside
-the fresh process (the dict is stored with the point). Add a method's extraction or evaluation
-by adding an entry; the plot draws every series.
+Series are ``SERIES`` (``SCALING_SERIES=swfg_fixed,swfg_search`` to run some): name → callable
+``fn(mesh_path, wire_path, workdir) -> dict`` run inside the fresh process (the dict is stored
+with the point). Add a method's extraction or evaluation by adding an entry; the plot draws
+every series. A run of some series or families replaces only those in ``scaling.json`` and
+keeps the others, each stamped with when it was ``measured``.
 """
 from __future__ import annotations
 
@@ -168,8 +170,8 @@ def _extraction(mesh, entry: str, params: dict) -> dict:
     from swfg.mesh import load_mesh
     from swfg.methods import run
 
-    V, F, _ = load_mesh(mesh, repair=False)
-    ext = run(entry, V, F, params)
+    V, F, _, topo = load_mesh(mesh, repair=False, topology=True)
+    ext = run(entry, V, F, params, topo=topo)
     t = ext.wireframe.timing["measured"]
     out = {"inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"], "n_curves": len(ext.wireframe.curves)}
     if ext.n_proxies is not None:
@@ -322,15 +324,27 @@ def run(sizes=None, series=None, families=None) -> dict:
     fams = families or [f for f in os.environ.get("SCALING_FAMILIES", "").split(",") if f] or list(FAMILIES)
     workdir = Path(os.environ.get("SCALING_WORKDIR") or tempfile.mkdtemp(prefix="swfg-scaling-"))
     workdir.mkdir(parents=True, exist_ok=True)
-    result = {"sizes": list(sizes), "families": {}, "workdir": str(workdir), "bars": BARS, "checks": {}}
+    result = {"sizes": list(sizes), "families": _previous_families(), "workdir": str(workdir), "bars": BARS,
+              "checks": {}}
     for fam in fams:
         inputs = {n: _inputs_in_subprocess(fam, n, workdir) for n in sizes}
-        series_out = {name: _series(name, inputs, workdir) for name in names}
-        result["families"][fam] = {"series": series_out}
-        result["checks"].update(_checks(fam, series_out))
+        series = result["families"].setdefault(fam, {"series": {}})["series"]
+        stamp = time.strftime("%Y-%m-%d %H:%M")
+        series.update({name: {**_series(name, inputs, workdir), "measured": stamp} for name in names})
+    for fam, f in result["families"].items():
+        result["checks"].update(_checks(fam, f["series"]))
     plot(result, OUT / "scaling.png")
     result["plot"] = str(OUT / "scaling.png")
     return result
+
+
+def _previous_families() -> dict:
+    """The series of the last ``scaling.json``: a run of some series (``SCALING_SERIES``) or
+    families keeps the others' points, each series stamped with when it was ``measured``."""
+    try:
+        return json.loads((OUT / "scaling.json").read_text())["families"]
+    except (OSError, ValueError, KeyError):
+        return {}
 
 
 def _inputs_in_subprocess(family: str, n: int, workdir: Path):

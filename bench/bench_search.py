@@ -58,8 +58,8 @@ threading.Thread(target=watch, daemon=True).start()
 from swfg import methods
 from swfg.mesh import load_mesh
 imports = hwm()
-V, F, _ = load_mesh({ply!r}, repair=False)
-ext = methods.run("swfg.pipeline:extract", V, F, {{}}, method="swfg")
+V, F, _, topo = load_mesh({ply!r}, repair=False, topology=True)
+ext = methods.run("swfg.pipeline:extract", V, F, {{}}, topo=topo, method="swfg")
 d = tempfile.mkdtemp()
 methods.write_outputs(ext, V, d + "/w.json", d + "/w.obj", d + "/p.npz")
 t = ext.wireframe.timing["measured"]

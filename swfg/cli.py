@@ -195,7 +195,7 @@ def cli_evaluate(args) -> int:
     _check_outputs([args.output] + ([args.recon] if args.recon else []))
     methods.check_outputs(args.wire, methods.sibling(args.wire, ".wire.obj"),
                           methods.sibling(args.wire, ".patches.npz"))
-    V, F, _ = load_mesh(args.mesh, repair=False)  # exactly the mesh the wireframe indexes
+    V, F, _, topo = load_mesh(args.mesh, repair=False, topology=True)  # exactly the mesh the wireframe indexes
     resources.check(len(F), "evaluate", args.memory_limit, args.mesh)
     wf = wfm.read(args.wire)
     try:
@@ -206,7 +206,7 @@ def cli_evaluate(args) -> int:
     res = evaluate(V, F, wf, gt=gt, reconstruction=args.method,
                    sharp_ratio_threshold=args.sharp_ratio_threshold,
                    samples_per_face=args.samples_per_face, seed=args.seed, workers=args.workers,
-                   max_samples=args.max_samples or None, engine=args.engine)
+                   max_samples=args.max_samples or None, engine=args.engine, topo=topo)
     rec = res.pop("reconstruction")
     record = {"format": FORMAT, "mesh": wfm.mesh_info(V, F), "mesh_path": str(args.mesh),
               "wire_path": str(args.wire), "extractor": wf.method, **res,

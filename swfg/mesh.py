@@ -19,7 +19,7 @@ from scipy.sparse.csgraph import connected_components
 from . import graph
 from .errors import MeshError, check_input_file
 
-__all__ = ["MeshError", "load_mesh", "validate", "normalize", "mesh_sha256", "Topology",
+__all__ = ["MeshError", "load_mesh", "validate", "validated_topology", "normalize", "mesh_sha256", "Topology",
            "MESH_SUFFIXES", "CAD_SUFFIXES"]
 
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off")
@@ -30,7 +30,7 @@ CAD_SUFFIXES = (".step", ".stp", ".brep", ".brp", ".iges", ".igs")
 # loading
 
 
-def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: bool = True):
+def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: bool = True, topology: bool = False):
     """Read a triangle mesh or mesh a CAD file, then :func:`validate` it.
 
     OBJ/PLY/STL/OFF are read with trimesh (polygons are fanned into triangles and counted as
@@ -44,12 +44,15 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
     path : path to the file
     n_triangles : target triangle count for CAD files (ignored for meshes)
     repair : passed to :func:`validate`
+    topology : also return the mesh's :class:`Topology` (built by the validation; pass it on to
+        an extraction or evaluation of exactly this ``V`` and ``F`` instead of building another)
 
     Returns
     -------
     V : (n, 3) float64
     F : (m, 3) int64
     report : dict from :func:`validate`
+    topo : Topology of ``V`` and ``F`` (only with ``topology``)
 
     Raises
     ------
@@ -76,9 +79,9 @@ def load_mesh(path: str | os.PathLike, n_triangles: int = 50_000, *, repair: boo
     else:
         raise MeshError(name, f"unsupported file type {suffix!r} "
                               f"(expected one of {', '.join(MESH_SUFFIXES + CAD_SUFFIXES)})")
-    V, F, report = validate(V, F, name, repair=repair)
+    V, F, report, topo = validated_topology(V, F, name, repair=repair)
     report.update(counts)  # the file's polygons, which reach validate as triangles already
-    return V, F, report
+    return (V, F, report, topo) if topology else (V, F, report)
 
 
 def _read_trimesh(path: Path):
@@ -198,7 +201,8 @@ def _stl_defect(data: bytes) -> str:
 
 
 def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: bool = False):
-    """Check a mesh and repair the harmless defects.
+    """Check a mesh and repair the harmless defects (:func:`validated_topology` without the
+    topology it builds).
 
     Fatal (raise :class:`MeshError` naming ``name`` and the defect): no vertices or no faces, faces
     of fewer than 3 vertices, non-finite coordinates, indices out of range, non-manifold edges (an
@@ -238,6 +242,18 @@ def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: boo
     report : dict with the repair counts (``polygons_triangulated``, ``short_faces_dropped`` [0
         here; files only]) and ``n_boundary_loops``, ``n_components``,
         ``watertight``, ``winding_consistent``.
+    """
+    return validated_topology(V, F, name, repair=repair, split_nonmanifold=split_nonmanifold)[:3]
+
+
+def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: bool = False):
+    """:func:`validate`, and the :class:`Topology` of the mesh it returns (its adjacency
+    already built by the checks; building it again cost ~2.4 s at 1M faces).
+
+    Returns
+    -------
+    V, F, report : as :func:`validate`
+    topo : Topology of exactly these ``V`` and ``F``
     """
     try:
         V = np.asarray(V, dtype=np.float64)
@@ -320,7 +336,9 @@ def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: boo
                   n_components=int(topo.face_components.max() + 1),
                   watertight=bool((counts == 2).all()),
                   winding_consistent=topo.winding_consistent)
-    return V, F, report
+    for name_ in ("corner_fans", "non_manifold_vertices"):  # only the checks need them
+        topo.__dict__.pop(name_, None)
+    return V, F, report, topo
 
 
 def _repair(V, F, report, merge=True):

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import search as search_mod
+from .coarse import coarse_mesh, transfer_labels
 from .crest import FeatureParams, crest_lines, filter_beta_per_patch
 from .curvature import curvature
 from .extension import ExtensionParams, extend_endpoints
@@ -221,12 +222,12 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
     chosen : Candidate on the proxy mesh (its ``n`` is the chosen proxy count)
     curve : list of (n, objective) of every n tried
     mesh : (Vs, Fs, topo_s, frame) the proxy mesh the candidates and the objective were computed
-        on, and its grid frame (:func:`swfg.search.proxy_mesh`)
+        on, and its grid frame (:func:`swfg.coarse.coarse_mesh`)
     """
     from .mesh import Topology
 
     s = p.search
-    Vs, Fs, frame = search_mod.proxy_mesh(V, F, s.proxy_faces)
+    Vs, Fs, frame = coarse_mesh(V, F, s.proxy_faces, "search proxy")
     ts = Topology(Vs, Fs) if frame is not None else topo
     # the features of every proxy candidate need it; computed once
     cs = curv if curv is not None and ts is topo else curvature(ts)
@@ -278,7 +279,7 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
         if proxy_topo is topo and s.confirm == 0:  # searched on the mesh itself: nothing to redo
             best, confirmed = chosen, []
         else:
-            warm = search_mod.transfer_labels(proxy_topo, chosen.raw, topo, frame)
+            warm = transfer_labels(proxy_topo, chosen.raw, topo, frame)
             best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
                                                  chosen.n, ns, warm, say)
         # the chosen extraction's own stages; everything else (proxy search, the other

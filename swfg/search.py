@@ -9,14 +9,14 @@ n = 106, H 0.0067, on a screw part after seeing n = 82, H 0.0042), and a flat cu
 start, not wherever sampling noise happens to make three steps look stable.
 
 The search is cheap because it runs on a **proxy mesh**: the mesh decimated (quadric edge
-collapse, ``fast_simplification``) to at most ``proxy_faces`` faces, with its own topology and
-curvature. For each n tried the caller's ``build(n, warm_start)`` makes the whole SWFG result on
+collapse, :func:`swfg.coarse.coarse_mesh`) to at most ``proxy_faces`` faces, with its own
+topology and curvature. For each n tried the caller's ``build(n, warm_start)`` makes the whole SWFG result on
 the proxy (a :class:`Candidate`: patches, Alg. 1, features, merged wireframe), warm-started from
 the nearest smaller n's VSA partition, and the objective compares the proxy with the surface
 reconstructed on it (:func:`hausdorff`: the samples :func:`swfg.evaluate.evaluate` takes, exact
 libigl distances, their ``quantile``: 0.99 by default, 1 for the Hausdorff distance of Fig. 6).
 The caller then extracts SWFG once at full resolution at the chosen n, warm-started from the
-proxy's partition carried over to the mesh (:func:`transfer_labels`); with ``confirm`` > 0 also
+proxy's partition carried over to the mesh (:func:`swfg.coarse.transfer_labels`); with ``confirm`` > 0 also
 at a few larger n while the full-resolution objective still improves beyond ``tol``
 (:func:`confirm`), each such step costing a full extraction.
 
@@ -236,7 +236,7 @@ def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start
     n_start : the proxy search's choice
     ns : the full-resolution grid (:func:`grid`), increasing
     warm_start : raw labels for ``n_start`` (the proxy's partition carried over,
-        :func:`transfer_labels`); each later n starts from the previous one's raw labels
+        :func:`swfg.coarse.transfer_labels`); each later n starts from the previous one's raw labels
 
     Returns
     -------
@@ -259,86 +259,7 @@ def confirm(build, objective, params: SearchParams, n_start: int, ns, warm_start
 
 
 # --------------------------------------------------------------------------------------------
-# proxy mesh and objectives
-
-
-#: the proxy mesh is built from coordinates rounded to this fraction of the bounding-box diagonal
-PROXY_GRID = 2.0 ** -24
-
-
-def proxy_frame(V) -> tuple[np.ndarray, float]:
-    """``(origin, q)`` of the proxy mesh's coordinate grid: the bounding-box minimum and
-    :data:`PROXY_GRID` × the diagonal (scale-free), rounded to a power of two so that last-bit
-    noise of the diagonal does not change the grid (the grid points are then exact multiples)."""
-    lo = V.min(axis=0)
-    d = float(np.linalg.norm(V.max(axis=0) - lo))
-    return lo, float(2.0 ** np.round(np.log2(PROXY_GRID * d)))
-
-
-def to_frame(X, frame) -> np.ndarray:
-    """Points ``X`` in the proxy's grid coordinates (``(X - origin) / q`` rounded, times ``q``)."""
-    lo, q = frame
-    return np.round((X - lo) / q) * q
-
-
-def proxy_mesh(V, F, max_faces: int | None):
-    """The mesh the search runs on: ``(V, F)`` decimated to at most ``max_faces`` faces by
-    quadric edge collapse (fast_simplification), validated; the mesh itself when it is already
-    that small, ``max_faces`` is None, or no decimation up to 1.5 × ``max_faces`` is a valid
-    manifold mesh.
-
-    The decimator sees the coordinates rounded to a grid of 2^-24 of the diagonal
-    (:func:`to_frame`; 6e-8, far below its own error): its collapse order follows exactly
-    tied quadric costs on flat regions, so last-bit noise of the input (a similarity transform
-    and renormalisation) gave another proxy mesh, another search curve and another n (the gear
-    stand-in: n = 82, 70, 115). Only the search's private copy is rounded; the extraction at the
-    chosen n runs on the mesh itself.
-
-    Returns
-    -------
-    Vs, Fs, frame : the proxy's vertices (in the grid frame) and faces, and the frame
-        ``(origin, q)`` (None when the proxy is the mesh itself)
-    """
-    from .errors import MeshError
-    from .mesh import validate
-
-    if max_faces is None or len(F) <= max_faces:
-        return V, F, None
-    import fast_simplification
-
-    frame = proxy_frame(V)
-    Vq = to_frame(V, frame)
-    # agg=3: a less aggressive collapse schedule than the default 7, same speed; a decimation
-    # with non-manifold edges (4 of them on the fighter stand-in at agg 7) is retried larger
-    for target in (max_faces, int(1.25 * max_faces), int(1.5 * max_faces)):
-        if target >= len(F):
-            break
-        Vs, Fs = fast_simplification.simplify(Vq, np.ascontiguousarray(F, dtype=np.int32), target_count=target, agg=3)
-        try:
-            Vs, Fs, _ = validate(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), "search proxy")
-        except MeshError:
-            continue
-        return Vs, Fs, frame
-    return V, F, None
-
-
-def transfer_labels(proxy_topo, labels, topo, frame=None) -> np.ndarray:
-    """Carry per-face labels of the proxy mesh over to the mesh: each face takes the label of
-    the proxy face whose centroid is nearest to its own (a warm start; VSA restores
-    connectivity and relaxes it). The proxy's partition comes from the search's warm-start chain,
-    which on the gear stand-in gives a full-resolution H of 0.0023 at n = 79 where a cold start
-    (hierarchical seeding) gives 0.0050, and it skips the seeding, the costliest VSA step.
-
-    ``frame``: the proxy's grid (:func:`proxy_mesh`); the mesh's centroids are rounded to it too,
-    so that equidistant proxy faces (symmetric parts) are exact ties, not decided by last bits.
-    """
-    from scipy.spatial import cKDTree
-
-    if proxy_topo is topo:
-        return np.asarray(labels, dtype=np.int64)
-    c = topo.face_centroids if frame is None else to_frame(topo.face_centroids, frame)
-    _, idx = cKDTree(proxy_topo.face_centroids).query(c)
-    return np.asarray(labels, dtype=np.int64)[idx]
+# objectives
 
 
 def objective(V, F, topo, params: SearchParams, *, ratio_threshold: float, seed: int):

@@ -50,6 +50,15 @@ class VSAParams:
     teleport_iter : Lloyd iterations after each teleport (the partition around the moved proxy
         settles in a few: 5 gave energies within 0.2 % of 10 on the vase and telescope stand-ins,
         and a full ``max_iter`` run per teleport was a third of the VSA time).
+    coarse_above, coarse_faces : a cold start (no warm-start labels) on a mesh of more than
+        ``coarse_above`` faces first runs the whole VSA on the mesh decimated to
+        ``max(coarse_faces, 50 k)`` faces (:mod:`swfg.coarse`) and carries that partition over
+        (:func:`coarse_start`), so seeding and most relaxation cost the coarse mesh's faces;
+        Lloyd and the teleports then finish on the mesh. At 1M faces and 50 proxies this took
+        VSA 9.1 → 6.5 CPU-s at L2,1 energy 0.287 → 0.237 on a HexMe part and 15.5 → 10.1 s at
+        0.0693 → 0.0682 on a torus, against seeding alone on the coarse mesh (the cold
+        full-resolution start: 0.305 on the part, its seeding ~9 s). None: never; below 200k
+        faces (the stand-ins, HexMe parts at 50k) nothing changes.
     """
 
     seeding: str = "hierarchical"
@@ -58,6 +67,8 @@ class VSAParams:
     n_relax: int = 3
     max_teleports: int = 4
     teleport_iter: int = 5
+    coarse_above: int | None = 200_000
+    coarse_faces: int = 5000
 
     def __post_init__(self):
         check(self.seeding in SEEDINGS, "vsa", "seeding", self.seeding, f"one of {SEEDINGS}")
@@ -65,6 +76,9 @@ class VSAParams:
             check(getattr(self, name) >= 1, "vsa", name, getattr(self, name), ">= 1")
         check(self.max_teleports >= 0, "vsa", "max_teleports", self.max_teleports, ">= 0")
         check(is_number(self.tol) and self.tol >= 0, "vsa", "tol", self.tol, "a number >= 0")
+        check(self.coarse_above is None or self.coarse_above >= 1, "vsa", "coarse_above", self.coarse_above,
+              ">= 1 or null (always seed on the mesh itself)")
+        check(self.coarse_faces >= 100, "vsa", "coarse_faces", self.coarse_faces, ">= 100")
 
 
 # --------------------------------------------------------------------------------------------
@@ -851,6 +865,33 @@ def seed_partition(topo: Topology, k: int, params: VSAParams, seed: int = 0):
     return labels, P
 
 
+def coarse_start(topo: Topology, k: int, params: VSAParams, seed: int = 0):
+    """Warm-start labels for a cold VSA on a large mesh: :func:`vsa` (seeding, Lloyd, teleports)
+    on the mesh decimated to ``max(params.coarse_faces, 50 k)`` faces
+    (:func:`swfg.coarse.coarse_mesh`), carried over face by face
+    (:func:`swfg.coarse.transfer_labels`). None when the mesh has at most
+    ``params.coarse_above`` faces (or it is None), the seeding is random (one flood: nothing to
+    save) or no valid decimation exists.
+
+    Returns
+    -------
+    (m,) int64 labels, or None
+    """
+    m = len(topo.F)
+    if params.coarse_above is None or m <= params.coarse_above or params.seeding == "random":
+        return None
+    from dataclasses import replace
+
+    from .coarse import coarse_mesh, transfer_labels
+
+    Vs, Fs, frame = coarse_mesh(topo.V, topo.F, max(params.coarse_faces, 50 * k), "VSA's coarse mesh")
+    if frame is None:
+        return None
+    ts = Topology(Vs, Fs)
+    labels, _, _ = vsa(ts, min(k, len(Fs)), replace(params, coarse_above=None), seed=seed)
+    return transfer_labels(ts, labels, topo, frame)
+
+
 def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=None, seed: int = 0):
     """Plain VSA with ``k`` proxies: seeding (or a warm start), Lloyd, teleports.
 
@@ -858,13 +899,17 @@ def vsa(topo: Topology, k: int, params: VSAParams | None = None, init_labels=Non
     ----------
     k : number of proxies (raised to the number of mesh components if smaller)
     init_labels : optional (m,) int warm start; proxies are inserted into the worst regions or
-        the cheapest adjacent pairs merged until there are ``k``
+        the cheapest adjacent pairs merged until there are ``k``. Without it the partition is
+        seeded (:func:`seed_partition`; a large mesh starts from VSA on its coarse copy,
+        :func:`coarse_start`)
 
     Returns
     -------
     labels (compact), proxies (k, 3), history (non-increasing energies)
     """
     params = params or VSAParams()
+    if init_labels is None:
+        init_labels = coarse_start(topo, k, params, seed)  # None unless the mesh is large
     if init_labels is None:
         labels, P = seed_partition(topo, k, params, seed)
     else:

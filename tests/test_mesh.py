@@ -347,6 +347,23 @@ def test_roundtrip_ply(tmp_path):
     assert np.array_equal(V2, V) and np.array_equal(F2, F) and rep["watertight"]  # float64 kept exactly
 
 
+@pytest.mark.parametrize("repair", [True, False])
+def test_load_mesh_hands_over_the_topology_of_its_arrays(tmp_path, repair):
+    from swfg.io import write_mesh
+
+    tm = trimesh.creation.annulus(r_min=0.3, r_max=1.0, height=0.4, sections=24)
+    F = np.asarray(tm.faces).copy()
+    F[::7] = F[::7, ::-1]  # faces to re-wind: the repair returns a new F
+    write_mesh(tmp_path / "a.ply", np.asarray(tm.vertices), F)
+    V, F, rep, topo = load_mesh(tmp_path / "a.ply", repair=repair, topology=True)
+    assert rep["flipped_faces"] == (len(F[::7]) if repair else 0)
+    assert topo.V is V and topo.F is F  # the topology of exactly the returned mesh
+    fresh = Topology(V, F)
+    for name in ("edges", "face_neighbors", "face_components", "vertex_normals", "face_areas"):
+        assert np.array_equal(getattr(topo, name), getattr(fresh, name))
+    assert "corner_fans" not in topo.__dict__  # the checks' own caches are not carried along
+
+
 def test_own_ply_is_read_as_trimesh_reads_it(tmp_path):
     V, F = box(2)
     V = V + 1e-3 * np.sin(np.arange(V.size)).reshape(V.shape)  # coordinates with all 64 bits

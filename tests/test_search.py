@@ -150,32 +150,6 @@ def test_objective_distance_is_meshlabs_on_the_same_samples(quantile):
         assert got == pytest.approx(surface_distance(V, F, W, F, samples_per_face=2, seed=3)["hausdorff"], abs=1e-7)
 
 
-# --------------------------------------------------------------------------------------------
-# the proxy mesh
-
-
-def test_proxy_mesh_is_a_valid_decimation_or_the_mesh_itself():
-    import trimesh
-
-    from swfg.mesh import Topology, normalize, validate
-
-    tm = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
-    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
-    V = normalize(V)[0]
-    Vs, Fs, frame = search.proxy_mesh(V, F, 2000)
-    assert frame is not None and 1500 <= len(Fs) <= 2000
-    Vs = Vs + frame[0]  # back from the grid frame
-    Topology(Vs, Fs)  # builds: manifold
-    assert np.abs(np.linalg.norm(Vs - Vs.mean(0), axis=1) - np.linalg.norm(V - V.mean(0), axis=1).mean()).max() < 0.02
-    same = search.proxy_mesh(V, F, 50_000)
-    assert same[0] is V and same[1] is F and same[2] is None
-    assert search.proxy_mesh(V, F, None)[2] is None
-    # last-bit noise of the input gives the same proxy (the decimator sees grid coordinates)
-    W = V * (1 + 2e-16 * np.random.default_rng(0).standard_normal(V.shape))
-    Ws, Gs, _ = search.proxy_mesh(W, F, 2000)
-    assert np.array_equal(Gs, Fs) and np.abs(Ws + frame[0] - Vs).max() < 1e-12
-
-
 def test_confirm_walks_up_while_full_resolution_improves():
     built = []
 
@@ -201,39 +175,3 @@ def test_confirm_walks_up_while_full_resolution_improves():
 
     chosen, curve = search.confirm(build, unscored, SearchParams(confirm=0), 19, ns, warm_start=np.array([-1]))
     assert built == [(19, -1)] and chosen.n == 19 and curve == []  # no confirmation: the proxy's choice
-
-
-def test_transfer_labels_follows_the_nearest_proxy_face():
-    import trimesh
-
-    from swfg.mesh import Topology, normalize, validate
-
-    tm = trimesh.creation.icosphere(subdivisions=4)
-    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
-    V = normalize(V)[0]
-    topo = Topology(V, F)
-    Vs, Fs, frame = search.proxy_mesh(V, F, 600)
-    ts = Topology(Vs, Fs)
-    octant = lambda c: (c[:, 0] > 0) + 2 * (c[:, 1] > 0) + 4 * (c[:, 2] > 0)  # noqa: E731
-    got = search.transfer_labels(ts, octant(ts.face_centroids + frame[0]), topo, frame)
-    assert (got == octant(topo.face_centroids)).mean() > 0.9  # only faces along the cuts differ
-    assert search.transfer_labels(topo, np.arange(len(F)), topo).tolist() == list(range(len(F)))
-
-
-@pytest.mark.parametrize("name", ["box", "gear_like"])
-def test_proxy_mesh_ignores_last_bit_noise_on_tied_shapes(name):
-    # flat sides and 24-fold symmetry tie the decimator's quadric costs exactly; without the
-    # grid the collapse order followed last bits (a different proxy at every noise seed)
-    import trimesh
-
-    from swfg.mesh import normalize, validate
-
-    tm = (trimesh.creation.box().subdivide().subdivide().subdivide().subdivide() if name == "box" else
-          trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.3, sections=24).subdivide().subdivide())
-    V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), name)
-    V = normalize(V)[0]
-    Vs, Fs, _ = search.proxy_mesh(V, F, len(F) // 5)
-    for seed in range(3):
-        W = V * (1 + 2e-16 * np.random.default_rng(seed).standard_normal(V.shape))
-        Ws, Gs, _ = search.proxy_mesh(W, F, len(F) // 5)
-        assert np.array_equal(Gs, Fs) and np.array_equal(Ws, Vs)

@@ -223,6 +223,48 @@ def test_several_components_each_get_a_proxy():
     assert np.array_equal(labels, topo.face_components)
 
 
+@pytest.mark.parametrize("mesh", ["cube", "two_boxes", "cylinder"])
+def test_coarse_seeding_finds_the_known_partition(mesh):
+    # a large-mesh cold start seeds on a decimated copy (thresholds lowered to these sizes);
+    # Lloyd at full resolution must still reach the exact partition of each shape
+    coarse = vsa.VSAParams(coarse_above=500, coarse_faces=150)
+    if mesh == "cube":
+        topo, k = grid_cube(14, 0.35, seed=2), 6  # 2,352 faces
+    elif mesh == "two_boxes":
+        a, b = box_topology(3), box_topology(3)
+        topo = Topology(np.r_[a.V, b.V + [3, 0, 0]], np.r_[a.F, b.F + len(a.V)])
+        k = 12
+    else:
+        topo = from_trimesh(trimesh.creation.cylinder(radius=0.5, height=1.0, sections=96).subdivide(), "cyl")
+        k = 10
+    start = vsa.coarse_start(topo, k, coarse)
+    assert start is not None and start.shape == (len(topo.F),)  # seeded on the coarse copy
+    if mesh == "cube":  # the carried-over partition is the six sides but near the cube's edges
+        side = cube_side(topo)
+        major = np.zeros(6, dtype=np.int64)
+        for lab in np.unique(start):
+            major[lab] = np.bincount(side[start == lab], minlength=6).argmax()
+        c = np.abs(topo.face_centroids)
+        off = major[start] != side
+        assert off.mean() < 0.2
+        # the nearest coarse face is on another side only within ~a coarse triangle of an edge
+        second = np.sort(c, axis=1)[:, 1]  # the larger in-plane coordinate of a face on a side
+        assert (1 - second[off]).max() < 0.5
+    assert vsa.coarse_start(topo, k, vsa.VSAParams(coarse_above=None)) is None
+    labels, P, _ = vsa.vsa(topo, k, coarse)
+    assert_valid(topo, labels)
+    assert labels.max() + 1 == k
+    if mesh == "cube":
+        assert_cube_sides(topo, labels)
+    if mesh != "cylinder":
+        assert vsa.energy(topo, labels, P) < 1e-12
+    else:  # each cap is one patch holding nothing else
+        nz = topo.face_normals[:, 2]
+        for cap in (nz > 0.99, nz < -0.99):
+            lab = np.unique(labels[cap])
+            assert len(lab) == 1 and not np.isin(labels[~cap], lab).any()
+
+
 def test_enforce_connectivity_splits_or_hands_over_fragments():
     topo = box_topology(3)
     side = cube_side(topo)

@@ -23,11 +23,12 @@ def _say(msg: str) -> None:
 
 
 def _load_normalised(path):
-    """The workflow's mesh PLY (already validated and normalised by the mesh job)."""
+    """The workflow's mesh PLY (already validated and normalised by the mesh job): V, F and
+    the Topology its validation built."""
     from ..mesh import load_mesh
 
-    V, F, _ = load_mesh(path, repair=False)
-    return V, F
+    V, F, _, topo = load_mesh(path, repair=False, topology=True)
+    return V, F, topo
 
 
 def mesh(job: dict) -> None:
@@ -46,7 +47,7 @@ def mesh(job: dict) -> None:
     if not has_gt:
         write_json(gt_path, {"format": GT_NONE,
                              "reason": "source is a triangle mesh: no B-rep curves to compare"})
-    V, F = _load_normalised(out["mesh"])
+    V, F, _ = _load_normalised(out["mesh"])
     records.write(out["record"], records.make(
         records.OK, "mesh", job["wildcards"], spec=spec, mesh=mesh_info(V, F), has_gt=has_gt,
         build_s=elapsed, report=report))
@@ -59,10 +60,10 @@ def extract(job: dict) -> None:
 
     out, p = job["output"], job["params"]["method"]
     method, model = job["wildcards"]["method"], job["wildcards"]["model"]
-    V, F = _load_normalised(job["input"]["mesh"])
+    V, F, topo = _load_normalised(job["input"]["mesh"])
     resources.check(len(F), "extract", job["params"].get("memory_limit_mb"), job["input"]["mesh"])
     _say(f"{method} on {model}: {len(F)} triangles, params {p['params']}")
-    ext = methods.run(p["entry"], V, F, p["params"], method=method,
+    ext = methods.run(p["entry"], V, F, p["params"], topo=topo, method=method,
                       sharp_angle_deg=p["sharp_angle_deg"], say=_say)
     wf = ext.wireframe
     methods.write_outputs(ext, V, out["wire"], out["obj"], out.get("patches"))
@@ -90,7 +91,7 @@ def evaluate(job: dict) -> None:
     mesh_rec = records.require_ok(inp["record_mesh"], "mesh")
     ext_rec = records.require_ok(inp["record_extract"], "extract")
     methods.check_outputs(inp["wire"], inp.get("obj"))
-    V, F = _load_normalised(inp["mesh"])
+    V, F, topo = _load_normalised(inp["mesh"])
     resources.check(len(F), "evaluate", p.get("memory_limit_mb"), inp["mesh"])
     wf = wfm.read(inp["wire"])
     gt = None
@@ -106,7 +107,7 @@ def evaluate(job: dict) -> None:
     else:
         _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
         # the two distance directions run in parallel when the rule grants two threads
-        res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)),
+        res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)), topo=topo,
                                 **p["evaluate"]))
     recon = res.pop("reconstruction", None)
     status = res.pop("status", records.OK)

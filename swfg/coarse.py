@@ -1,0 +1,88 @@
+"""A coarse copy of a mesh, and per-face labels carried from it back to the mesh.
+
+Two steps of SWFG run on the mesh decimated by quadric edge collapse (``fast_simplification``)
+when the mesh is large: the patch-count search (:mod:`swfg.search`, ``search.proxy_faces``),
+whose candidates and objective are computed on the coarse mesh, and VSA's cold seeding of a
+large mesh (:func:`swfg.vsa.seed_partition`, ``vsa.coarse_above``). Both then carry the coarse
+partition over to the mesh (:func:`transfer_labels`) as the warm start of VSA at full resolution.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: the coarse mesh is built from coordinates rounded to this fraction of the bounding-box diagonal
+GRID = 2.0 ** -24
+
+
+def grid_frame(V) -> tuple[np.ndarray, float]:
+    """``(origin, q)`` of the coarse mesh's coordinate grid: the bounding-box minimum and
+    :data:`GRID` × the diagonal (scale-free), rounded to a power of two so that last-bit
+    noise of the diagonal does not change the grid (the grid points are then exact multiples)."""
+    lo = V.min(axis=0)
+    d = float(np.linalg.norm(V.max(axis=0) - lo))
+    return lo, float(2.0 ** np.round(np.log2(GRID * d)))
+
+
+def to_frame(X, frame) -> np.ndarray:
+    """Points ``X`` in the coarse mesh's grid coordinates (``(X - origin) / q`` rounded, times ``q``)."""
+    lo, q = frame
+    return np.round((X - lo) / q) * q
+
+
+def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
+    """``(V, F)`` decimated to at most ``max_faces`` faces by quadric edge collapse
+    (fast_simplification), validated; the mesh itself when it is already that small,
+    ``max_faces`` is None, or no decimation up to 1.5 × ``max_faces`` is a valid manifold mesh.
+
+    The decimator sees the coordinates rounded to a grid of 2^-24 of the diagonal
+    (:func:`to_frame`; 6e-8, far below its own error): its collapse order follows exactly
+    tied quadric costs on flat regions, so last-bit noise of the input (a similarity transform
+    and renormalisation) gave another coarse mesh, another search curve and another n (the gear
+    stand-in: n = 82, 70, 115). Only this private copy is rounded; the mesh itself is not.
+
+    Returns
+    -------
+    Vs, Fs, frame : the coarse mesh's vertices (in the grid frame) and faces, and the frame
+        ``(origin, q)`` (None when the coarse mesh is the mesh itself)
+    """
+    from .errors import MeshError
+    from .mesh import validate
+
+    if max_faces is None or len(F) <= max_faces:
+        return V, F, None
+    import fast_simplification
+
+    frame = grid_frame(V)
+    Vq = to_frame(V, frame)
+    # agg=3: a less aggressive collapse schedule than the default 7, same speed; a decimation
+    # with non-manifold edges (4 of them on the fighter stand-in at agg 7) is retried larger
+    for target in (max_faces, int(1.25 * max_faces), int(1.5 * max_faces)):
+        if target >= len(F):
+            break
+        Vs, Fs = fast_simplification.simplify(Vq, np.ascontiguousarray(F, dtype=np.int32), target_count=target, agg=3)
+        try:
+            Vs, Fs, _ = validate(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)
+        except MeshError:
+            continue
+        return Vs, Fs, frame
+    return V, F, None
+
+
+def transfer_labels(coarse_topo, labels, topo, frame=None) -> np.ndarray:
+    """Carry per-face labels of the coarse mesh over to the mesh: each face takes the label of
+    the coarse face whose centroid is nearest to its own (a warm start; VSA restores
+    connectivity and relaxes it). The search's partition comes from its warm-start chain, which
+    on the gear stand-in gives a full-resolution H of 0.0023 at n = 79 where a cold start
+    (hierarchical seeding) gives 0.0050, and it skips the seeding, the costliest VSA step.
+
+    ``frame``: the coarse mesh's grid (:func:`coarse_mesh`); the mesh's centroids are rounded to
+    it too, so that equidistant coarse faces (symmetric parts) are exact ties, not decided by
+    last bits.
+    """
+    from scipy.spatial import cKDTree
+
+    if coarse_topo is topo:
+        return np.asarray(labels, dtype=np.int64)
+    c = topo.face_centroids if frame is None else to_frame(topo.face_centroids, frame)
+    _, idx = cKDTree(coarse_topo.face_centroids).query(c)
+    return np.asarray(labels, dtype=np.int64)[idx]
