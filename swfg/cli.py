@@ -156,7 +156,7 @@ def cli_extract(args) -> int:
 
 
 def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
-    from .metrics import ENGINES, MAX_SAMPLES
+    from .metrics import ENGINES, MAX_SAMPLES, SAMPLES_PER_FACE
     from .reconstruct import METHODS, SHARP_RATIO_THRESHOLD
 
     parser.add_argument("mesh", help="the mesh the wireframe was extracted from (PLY/OBJ/STL/OFF)")
@@ -168,8 +168,8 @@ def add_evaluate_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParse
                         help="reconstruction: auto picks by the sharp ratio (default: auto)")
     parser.add_argument("--sharp-ratio-threshold", type=float, default=SHARP_RATIO_THRESHOLD,
                         help=f"auto: sharp ratio below this → smooth, else cycles (default: {SHARP_RATIO_THRESHOLD})")
-    parser.add_argument("--samples-per-face", type=float, default=10,
-                        help="surface samples per direction per face of the larger mesh (default: 10)")
+    parser.add_argument("--samples-per-face", type=float, default=SAMPLES_PER_FACE,
+                        help=f"surface samples per direction per face of the larger mesh (default: {SAMPLES_PER_FACE})")
     parser.add_argument("--max-samples", type=int, default=MAX_SAMPLES,
                         help=f"at most this many samples per direction, 0: no cap (default: {MAX_SAMPLES}, "
                              "reached from 300k faces at 10 per face)")

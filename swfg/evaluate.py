@@ -4,7 +4,7 @@ DESIGN.md §6–7): :func:`evaluate`, used by the workflow and by ``swfg evaluat
 from __future__ import annotations
 
 from .mesh import Topology
-from .metrics import ENGINES, MAX_SAMPLES, PendingDistance, curve_metrics, measure
+from .metrics import ENGINES, MAX_SAMPLES, SAMPLES_PER_FACE, PendingDistance, curve_metrics, measure
 from .reconstruct import SHARP_RATIO_THRESHOLD, reconstruct
 from .wireframe import mesh_info
 
@@ -31,7 +31,7 @@ def check_same_mesh(V, F, info: dict, what: str) -> None:
 
 
 def evaluate(V, F, wf, gt: dict | None = None, reconstruction: str = "auto",
-             sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD, samples_per_face: float = 10, seed: int = 0,
+             sharp_ratio_threshold: float = SHARP_RATIO_THRESHOLD, samples_per_face: float = SAMPLES_PER_FACE, seed: int = 0,
              gt_spacing: float = 0.005, taus=(0.01, 0.02), topo: Topology | None = None,
              workers: int = 1, max_samples: int | None = MAX_SAMPLES, engine: str = ENGINES[0]) -> dict:
     """Reconstruct ``wf`` on ``(V, F)`` and measure the result.

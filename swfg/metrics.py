@@ -124,6 +124,9 @@ def _blocks(P, offset, k, size=1 << 20):
 #: face samples of a 1M-face mesh are still 1.25 per face (vertices all, edges 0.8 each).
 MAX_SAMPLES = 3_000_000
 
+#: samples per direction per face of the larger mesh: the evaluation protocol's default (DESIGN §7)
+SAMPLES_PER_FACE = 10
+
 #: samples per MeshLab call: :data:`MAX_SAMPLES`, so a capped direction is one call (MeshLab's
 #: own numbers). A MeshLab vertex costs ~110 B resident and ~220 B while the cloud is handed
 #: over (3M: ~0.65 GB per direction), so without the cap 10M samples (1M faces, 10 per face)
@@ -186,7 +189,7 @@ def _spatial_mesh(V, F):
     return V[order], Fr[np.argsort(Fr[:, 0], kind="stable")]
 
 
-def sample_count(m_a: int, m_b: int, samples_per_face: float = 10, max_samples: int | None = MAX_SAMPLES) -> int:
+def sample_count(m_a: int, m_b: int, samples_per_face: float = SAMPLES_PER_FACE, max_samples: int | None = MAX_SAMPLES) -> int:
     """Samples per direction for meshes of ``m_a`` and ``m_b`` faces: ``ceil(samples_per_face ×
     max(m_a, m_b))``, at most ``max_samples`` (None: no cap). :func:`sample_surface` raises it to
     the sampled mesh's vertex count."""
@@ -381,7 +384,7 @@ class PendingDistance:
     (``{"ab": {...}, "ba": {...}}``: preparing, waiting for B, measuring), else None.
     """
 
-    def __init__(self, Va, Fa, samples_per_face: float = 10, seed: int = 0, workers: int = 1,
+    def __init__(self, Va, Fa, samples_per_face: float = SAMPLES_PER_FACE, seed: int = 0, workers: int = 1,
                  max_samples: int | None = MAX_SAMPLES, engine: str = ENGINES[0]):
         _session(engine)  # an unknown engine fails here, not in a worker
         self.Va, self.Fa = np.asarray(Va, dtype=np.float64), np.asarray(Fa, dtype=np.int64)
@@ -455,7 +458,7 @@ class PendingDistance:
         self.close()
 
 
-def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = 10, seed: int = 0,
+def surface_distance(Va, Fa, Vb, Fb, samples_per_face: float = SAMPLES_PER_FACE, seed: int = 0,
                      workers: int = 1, max_samples: int | None = MAX_SAMPLES,
                      engine: str = ENGINES[0]) -> dict:
     """Symmetric Hausdorff distance and RMS between meshes A and B (Eq. 4–6).
