@@ -346,6 +346,22 @@ def test_cli_extract_writes_json_obj_png_and_labels(meshes, tmp_path, capsys):
     assert z["labels"].shape == (len(F),) and z["n_patches"] == 6
 
 
+def test_patch_count_is_the_count_of_the_saved_labels(meshes, tmp_path):
+    # issue 16.5: Table 1 said 212 patches on a screw part whose saved labels hold 210 (the count
+    # was labels.max() + 1 over labels that Alg. 1 had left with gaps); Table 1 reads the
+    # extract record's n_patches, which is the wireframe's stat below
+    V, F = meshes("cube")
+    topo = Topology(V, F)
+    labels = np.where(np.arange(len(F)) < len(F) // 2, 3, 7)  # two patches, ids with gaps
+    ext = methods.Extraction(wireframe=wfm.Wireframe(curves=[]), labels=labels, n_proxies=9)
+    methods.finish(ext, topo, "toy", SWFGParams(), 30.0, {"wall_s": 0.0})
+    base = tmp_path / "toy"
+    methods.write_outputs(ext, V, f"{base}.wire.json", f"{base}.wire.obj", f"{base}.patches.npz")
+    saved = read_patches(f"{base}.patches.npz")
+    assert ext.n_patches == ext.wireframe.stats["n_patches"] == len(np.unique(saved["labels"])) == 2
+    assert saved["n_patches"] == 2
+
+
 def test_cli_extract_reports_bad_parameter(meshes, tmp_path, capfd):
     from swfg.cli import main
     from swfg.io import write_mesh
