@@ -24,8 +24,8 @@ load average is recorded beside each point, since the machine is shared.
 Series are ``SERIES`` (``SCALING_SERIES=swfg_fixed,swfg_search`` to run some): name → callable
 ``fn(mesh_path, wire_path, workdir) -> dict`` run inside the fresh process (the dict is stored
 with the point). Add a method's extraction or evaluation by adding an entry; the plot draws
-every series. A run of some series or families replaces only those in ``scaling.json`` and
-keeps the others, each stamped with when it was ``measured``.
+every series. A run of some series, families or sizes replaces only those points in
+``scaling.json`` and keeps the others, each point stamped with when it was ``measured``.
 """
 from __future__ import annotations
 
@@ -293,12 +293,15 @@ def _series(name: str, inputs: dict, workdir: Path) -> dict:
         print(f"  {mesh.stem:16s} {name:12s} {info['n_faces']:>8d} faces: {pts[-1]['wall_s']:7.2f} s wall, "
               f"{pts[-1]['cpu_s']:7.2f} s CPU, {pts[-1]['peak_rss_mb']:7.0f} MB "
               f"(tree PSS {pts[-1]['peak_tree_pss_mb']:.0f} MB), load {pts[-1]['load_avg_1min']}", flush=True)
+    return {"points": pts, **_slopes(pts)}
+
+
+def _slopes(pts) -> dict:
+    """``slope_wall``, ``slope_cpu``: log-log slopes over the points from 25k to 1M (None with
+    fewer than two such sizes)."""
     fit = [p for p in pts if 25_000 <= p["n_triangles_target"] <= 1_000_000]
-    s = {"points": pts}
-    for key in ("wall", "cpu"):
-        s[f"slope_{key}"] = round(slope([p["n_faces"] for p in fit], [p[f"{key}_s"] for p in fit]), 3) \
-            if len(fit) >= 2 else None  # fewer than two sizes in 25k-1M: no slope
-    return s
+    return {f"slope_{key}": round(slope([p["n_faces"] for p in fit], [p[f"{key}_s"] for p in fit]), 3)
+            if len(fit) >= 2 else None for key in ("wall", "cpu")}
 
 
 def _checks(fam: str, series: dict) -> dict:
@@ -329,13 +332,22 @@ def run(sizes=None, series=None, families=None) -> dict:
     for fam in fams:
         inputs = {n: _inputs_in_subprocess(fam, n, workdir) for n in sizes}
         series = result["families"].setdefault(fam, {"series": {}})["series"]
-        stamp = time.strftime("%Y-%m-%d %H:%M")
-        series.update({name: {**_series(name, inputs, workdir), "measured": stamp} for name in names})
+        for name in names:
+            series[name] = _merged(series.get(name), _series(name, inputs, workdir))
     for fam, f in result["families"].items():
         result["checks"].update(_checks(fam, f["series"]))
     plot(result, OUT / "scaling.png")
     result["plot"] = str(OUT / "scaling.png")
     return result
+
+
+def _merged(old: dict | None, new: dict) -> dict:
+    """A series' points of this run (stamped ``measured``) over its earlier points at other sizes,
+    by size, with the slopes fitted again."""
+    stamp = time.strftime("%Y-%m-%d %H:%M")
+    pts = {p["n_triangles_target"]: p for p in (old or {}).get("points", [])}
+    pts.update({p["n_triangles_target"]: {**p, "measured": stamp} for p in new["points"]})
+    return {"points": [pts[n] for n in sorted(pts)], **_slopes(pts.values())}
 
 
 def _previous_families() -> dict:
