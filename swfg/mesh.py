@@ -336,8 +336,8 @@ def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonman
                   n_components=int(topo.face_components.max() + 1),
                   watertight=bool((counts == 2).all()),
                   winding_consistent=topo.winding_consistent)
-    for name_ in ("corner_fans", "non_manifold_vertices"):  # only the checks need them
-        topo.__dict__.pop(name_, None)
+    for cache in ("corner_fans", "non_manifold_vertices"):  # only the checks need them
+        topo.__dict__.pop(cache, None)
     return V, F, report, topo
 
 

@@ -54,11 +54,10 @@ class VSAParams:
         ``coarse_above`` faces first runs the whole VSA on the mesh decimated to
         ``max(coarse_faces, 50 k)`` faces (:mod:`swfg.coarse`) and carries that partition over
         (:func:`coarse_start`), so seeding and most relaxation cost the coarse mesh's faces;
-        Lloyd and the teleports then finish on the mesh. At 1M faces and 50 proxies this took
-        VSA 9.1 → 6.5 CPU-s at L2,1 energy 0.287 → 0.237 on a HexMe part and 15.5 → 10.1 s at
-        0.0693 → 0.0682 on a torus, against seeding alone on the coarse mesh (the cold
-        full-resolution start: 0.305 on the part, its seeding ~9 s). None: never; below 200k
-        faces (the stand-ins, HexMe parts at 50k) nothing changes.
+        Lloyd and the teleports then finish on the mesh. At 1M faces and 50 proxies VSA took
+        16.3 → 7.9 CPU-s at L2,1 energy 0.305 → 0.237 on a HexMe part and 19.1 → 9.2 s at
+        0.0691 → 0.0682 on a torus (README, Design notes). None: never; below 200k faces (the
+        stand-ins, HexMe parts at 50k) nothing changes.
     """
 
     seeding: str = "hierarchical"
