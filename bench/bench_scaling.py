@@ -351,8 +351,8 @@ def _merged(old: dict | None, new: dict) -> dict:
 
 
 def _previous_families() -> dict:
-    """The series of the last ``scaling.json``: a run of some series (``SCALING_SERIES``) or
-    families keeps the others' points, each series stamped with when it was ``measured``."""
+    """The series of the last ``scaling.json`` (:func:`_merged` keeps the points this run does
+    not measure)."""
     try:
         return json.loads((OUT / "scaling.json").read_text())["families"]
     except (OSError, ValueError, KeyError):
