@@ -164,16 +164,18 @@ def series_reconstruct(mesh, wire, workdir) -> dict:
     return {"status": rec.status, "inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"]}
 
 
-def _extraction(mesh, entry: str, params: dict) -> dict:
+def _extraction(mesh, entry: str, params: dict, workers: int = 1) -> dict:
     """One method's extraction as the workflow runs it (``swfg.methods.run``: the mesh read
-    first, the call measured inside), the process's imports and mesh reading included outside."""
+    first, the call measured inside), the process's imports and mesh reading included outside;
+    ``workers`` as ``swfg extract --workers`` (default 2 there)."""
     from swfg.mesh import load_mesh
     from swfg.methods import run
 
     V, F, _, topo = load_mesh(mesh, repair=False, topology=True)
-    ext = run(entry, V, F, params, topo=topo)
+    ext = run(entry, V, F, params, topo=topo, workers=workers)
     t = ext.wireframe.timing["measured"]
-    out = {"inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"], "n_curves": len(ext.wireframe.curves)}
+    out = {"inner_wall_s": t["wall_s"], "inner_cpu_s": t["cpu_s"], "n_curves": len(ext.wireframe.curves),
+           "workers": workers}
     if ext.n_proxies is not None:
         out.update(n_proxies=int(ext.n_proxies),
                    stages={k: round(v, 3) for k, v in ext.wireframe.timing["stages"].items()})
@@ -181,13 +183,20 @@ def _extraction(mesh, entry: str, params: dict) -> dict:
 
 
 def series_swfg_fixed(mesh, wire, workdir) -> dict:
-    """SWFG at a fixed n = 50 (issue 14 bar at 1M: ≤ 20 s)."""
+    """SWFG at a fixed n = 50 as ``swfg extract --patches 50`` runs it (two workers; issue 14
+    bar at 1M: ≤ 20 s)."""
+    return _extraction(mesh, "swfg.pipeline:extract", {"n_patches": 50}, workers=2)
+
+
+def series_swfg_fixed_one_worker(mesh, wire, workdir) -> dict:
+    """SWFG at a fixed n = 50 in one process, as a workflow job of one thread runs it."""
     return _extraction(mesh, "swfg.pipeline:extract", {"n_patches": 50})
 
 
 def series_swfg_search(mesh, wire, workdir) -> dict:
-    """SWFG with the patch-count search, the default (issue 14 bar at 1M: ≤ 60 s)."""
-    return _extraction(mesh, "swfg.pipeline:extract", {})
+    """SWFG with the patch-count search, the default, as ``swfg extract`` runs it (two workers;
+    issue 14 bar at 1M: ≤ 60 s)."""
+    return _extraction(mesh, "swfg.pipeline:extract", {}, workers=2)
 
 
 def series_dihedral(mesh, wire, workdir) -> dict:
@@ -199,7 +208,7 @@ def series_dihedral(mesh, wire, workdir) -> dict:
 SERIES = {"evaluate": series_evaluate, "reconstruct": series_reconstruct, "swfg_fixed": series_swfg_fixed,
           "swfg_search": series_swfg_search, "dihedral": series_dihedral}
 #: run only when named in SCALING_SERIES
-OPTIONAL_SERIES = {"evaluate_uncapped": series_evaluate_uncapped}
+OPTIONAL_SERIES = {"evaluate_uncapped": series_evaluate_uncapped, "swfg_fixed_one_worker": series_swfg_fixed_one_worker}
 
 
 # --------------------------------------------------------------------------------------------

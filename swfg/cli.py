@@ -86,6 +86,9 @@ def add_extract_args(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
                              ".mesh.ply); `swfg evaluate` takes it")
     parser.add_argument("--triangles", type=int, default=50_000, help="target triangle count for CAD input")
     parser.add_argument("--quiet", action="store_true", help="no progress messages")
+    parser.add_argument("--workers", type=int, default=2, choices=(1, 2),
+                        help="processes for methods that use two (SWFG: its curvature beside its "
+                             "patches; same result; default: 2)")
     _add_memory_limit(parser)
     return parser
 
@@ -137,7 +140,7 @@ def cli_extract(args) -> int:
         f"({'watertight' if report.get('watertight') else 'open'}), {time.perf_counter() - t0:.2f} s")
     sharp = getattr(p, "sharp_angle_deg", None)
     ext = methods.run(entry, V, F, p, method=args.method.partition(":")[2] or args.method, say=say,
-                      **({"sharp_angle_deg": sharp} if sharp is not None else {}))
+                      workers=args.workers, **({"sharp_angle_deg": sharp} if sharp is not None else {}))
     wf = ext.wireframe
     written = methods.write_outputs(ext, V, out, obj, args.labels)
     title = f"{Path(args.mesh).stem} ({args.method}): " + (

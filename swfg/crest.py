@@ -82,11 +82,23 @@ def _edge_crossings(topo, curv, kind, edge_mask):
     """Crossing parameter ``lam`` (NaN where none) per edge for one kind, and the curvature ``k``
     of that kind. The crossings of the whole mesh are kept on ``curv`` (they depend on the
     curvature alone; the search traces every candidate's patch interiors with the same one)."""
-    memo = curv.__dict__.setdefault("_edge_crossings", {})
-    if kind not in memo:
-        memo[kind] = _all_edge_crossings(topo, curv, kind)
-    lam, k = memo[kind]
+    lam, k = prepare_crossings(topo, curv, (kind,))[kind]
     return np.where(edge_mask, lam, np.nan), k
+
+
+def prepare_crossings(topo, curv, kinds=KINDS) -> dict:
+    """Every edge's crossings of ``kinds`` (:func:`_edge_crossings`), computed now unless kept on
+    ``curv`` already; they travel with ``curv`` (a background worker computes them with it).
+
+    Returns
+    -------
+    ``{kind: (lam, k)}`` for every kind computed so far
+    """
+    memo = curv.__dict__.setdefault("_edge_crossings", {})
+    for kind in kinds:
+        if kind not in memo:
+            memo[kind] = _all_edge_crossings(topo, curv, kind)
+    return memo
 
 
 def _all_edge_crossings(topo, curv, kind):
@@ -307,7 +319,7 @@ def patch_betas(topo, curv, labels) -> np.ndarray:
     patches in one pass. The paper uses one β per model (0.004 for the tap, Fig. 8); a patch's own
     β keeps a weak line on a flat part from being judged against the curvature of a fillet."""
     n, k = len(topo.V), int(labels.max()) + 1
-    keys = np.unique(np.repeat(labels, 3) * n + topo.F.ravel())  # (patch, vertex) pairs
+    keys = graph.unique_keys(np.repeat(labels, 3) * n + topo.F.ravel())  # (patch, vertex) pairs
     lab, verts = keys // n, keys % n
     cr = rms_curvature(curv)
     return np.bincount(lab, weights=cr[verts], minlength=k) / np.maximum(np.bincount(lab, minlength=k), 1)

@@ -514,7 +514,8 @@ class Topology:
     @cached_property
     def face_centroids(self) -> np.ndarray:
         """(m, 3) face centroids."""
-        return self.V[self.F].mean(axis=1)
+        V, F = self.V, self.F  # the three corners summed, then /3: V[F].mean's bits, at 1/3 its time
+        return (V[F[:, 0]] + V[F[:, 1]] + V[F[:, 2]]) / 3.0
 
     @cached_property
     def vertex_normals(self) -> np.ndarray:
@@ -563,20 +564,28 @@ class Topology:
         return np.bincount(self.face_edges.ravel(), minlength=len(self.edges))
 
     @cached_property
+    def edge_halfedges(self) -> np.ndarray:
+        """(e, 2) the half-edges on each edge, ``-1`` in column 1 for boundary edges; half-edge
+        ``3 f + j`` is edge ``j`` of face ``f``, from ``F[f, j]`` to ``F[f, (j + 1) % 3]``.
+
+        Only meaningful for manifold meshes (at most two faces per edge).
+        """
+        order = np.argsort(self.face_edges.ravel(), kind="stable")
+        start = np.r_[0, np.cumsum(self.edge_face_count)[:-1]]
+        out = np.full((len(self.edges), 2), -1, dtype=np.int64)
+        out[:, 0] = order[start]
+        two = self.edge_face_count >= 2
+        out[two, 1] = order[start[two] + 1]
+        return out
+
+    @cached_property
     def edge_faces(self) -> np.ndarray:
         """(e, 2) the faces on each edge, ``-1`` in column 1 for boundary edges.
 
         Only meaningful for manifold meshes (at most two faces per edge).
         """
-        fe = self.face_edges.ravel()
-        order = np.argsort(fe, kind="stable")
-        faces = order // 3
-        start = np.r_[0, np.cumsum(self.edge_face_count)[:-1]]
-        out = np.full((len(self.edges), 2), -1, dtype=np.int64)
-        out[:, 0] = faces[start]
-        two = self.edge_face_count >= 2
-        out[two, 1] = faces[start[two] + 1]
-        return out
+        he = self.edge_halfedges
+        return np.where(he >= 0, he // 3, -1)
 
     @cached_property
     def edge_lengths(self) -> np.ndarray:
@@ -674,16 +683,16 @@ class Topology:
         """(m * 3,) fan label of each face corner (corner ``3 f + i`` is vertex ``F[f, i]`` in face
         ``f``): corners of one vertex whose faces are joined across that vertex's edges share a
         label. Manifold edges assumed (as from :func:`validate`)."""
-        F, m = self.F, len(self.F)
-        two = self.edge_face_count == 2
-        ef, e = self.edge_faces[two], self.edges[two]
-
-        def corner(f, v):  # corner of vertex v in face f
-            return 3 * f + np.argmax(F[f] == v[:, None], axis=1)
-
-        a = np.r_[corner(ef[:, 0], e[:, 0]), corner(ef[:, 0], e[:, 1])]
-        b = np.r_[corner(ef[:, 1], e[:, 0]), corner(ef[:, 1], e[:, 1])]
-        G = sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(3 * m, 3 * m))
+        m = len(self.F)
+        h0, h1 = self.edge_halfedges[self.edge_face_count == 2].T
+        # a half-edge's corners: its start 3 f + j and its end (the next corner of the face);
+        # across an edge, a start meets the other side's end, or its start where the two faces
+        # run the edge the same way (an unoriented mesh)
+        end0, end1 = h0 + 1 - 3 * (h0 % 3 == 2), h1 + 1 - 3 * (h1 % 3 == 2)
+        same = self.F.ravel()[h0] == self.F.ravel()[h1]
+        a = np.r_[h0, end0]
+        b = np.r_[np.where(same, h1, end1), np.where(same, end1, h1)]
+        G = sp.csr_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(3 * m, 3 * m))
         return connected_components(G, directed=False)[1].astype(np.int64)
 
     @cached_property

@@ -76,7 +76,7 @@ def parse(entry: str, params=None, owner: str | None = None):
 
 
 def run(entry: str, V, F, params=None, *, topo=None, method: str | None = None,
-        sharp_angle_deg: float = SHARP_ANGLE_DEG, say=None) -> Extraction:
+        sharp_angle_deg: float = SHARP_ANGLE_DEG, say=None, workers: int = 1) -> Extraction:
     """Run one method on a validated, normalised mesh and :func:`finish` its result.
 
     Parameters
@@ -88,6 +88,8 @@ def run(entry: str, V, F, params=None, *, topo=None, method: str | None = None,
     method : name recorded in the wireframe (default: the function's module name)
     sharp_angle_deg : the sharp rule of the evaluation (median dihedral ≥ this)
     say : optional progress callable, passed to methods whose function takes ``say``
+    workers : processes the method may use (1 or 2), passed to methods whose function takes
+        ``workers``
 
     Returns
     -------
@@ -100,7 +102,10 @@ def run(entry: str, V, F, params=None, *, topo=None, method: str | None = None,
     fn, cls = resolve(entry)
     p = params_mod.from_dict(cls, params, method or entry)
     topo = Topology(V, F) if topo is None else topo
-    kwargs = {"say": say} if say is not None and "say" in inspect.signature(fn).parameters else {}
+    accepts = inspect.signature(fn).parameters
+    kwargs = {"say": say} if say is not None and "say" in accepts else {}
+    if workers != 1 and "workers" in accepts:
+        kwargs["workers"] = workers
     result, timing = measure(fn, V, F, p, topo, **kwargs)
     if isinstance(result, wfm.Wireframe):
         result = Extraction(wireframe=result)

@@ -315,7 +315,9 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples, eng
     RMS, k))`` or ``("error", traceback)``."""
     import traceback
 
-    _die_with(parent)  # a worker inside MeshLab / libigl must not outlive a killed parent
+    from .process import die_with
+
+    die_with(parent)  # a worker inside MeshLab / libigl must not outlive a killed parent
     clock = lambda: (time.perf_counter(), time.process_time())  # noqa: E731
     t0 = clock()
     try:
@@ -353,20 +355,6 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples, eng
             pass
     finally:
         conn.close()
-
-
-def _die_with(parent: int) -> None:
-    """SIGKILL this process when its parent dies (Linux; as :mod:`swfg.process` does for its
-    children), and exit now if the parent is gone already."""
-    import ctypes
-    import signal
-
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # not Linux: the pipe's EOF still ends a waiting worker
-        pass
-    if os.getppid() != parent:
-        os._exit(1)
 
 
 class PendingDistance:
@@ -625,15 +613,25 @@ def measure(fn, *args, **kwargs):
     -------
     result : what ``fn`` returned
     timing : ``{"wall_s", "cpu_s", "cpu_percent", "peak_rss_mb"}``; wall from ``perf_counter``,
-        CPU from ``process_time`` (all threads of this process), CPU % = 100 · cpu / wall (can
-        exceed 100 with threads). ``peak_rss_mb`` is ``getrusage(RUSAGE_SELF).ru_maxrss`` after
-        the call: the peak of the *whole process so far*, not of this call alone (the call's own
-        peak is not available without sampling); it is an upper bound for the call.
+        CPU from ``process_time`` (all threads of this process) plus the CPU of the child
+        processes the call waited for (``RUSAGE_CHILDREN``: SWFG's curvature worker, the
+        distance workers), CPU % = 100 · cpu / wall (can exceed 100 with threads or
+        workers). ``peak_rss_mb`` is ``getrusage(RUSAGE_SELF).ru_maxrss`` after the call: the
+        peak of the *whole process so far*, not of this call alone (the call's own peak is not
+        available without sampling); it is an upper bound for the call, and excludes the
+        children (their own peak: ``peak_rss_children_mb``, the largest child's, when any ran).
     """
-    w0, c0 = time.perf_counter(), time.process_time()
+    def children():
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return ru.ru_utime + ru.ru_stime, ru.ru_maxrss
+
+    w0, c0, (k0, _) = time.perf_counter(), time.process_time(), children()
     result = fn(*args, **kwargs)
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    rss_mb = rss / 2**20 if sys.platform == "darwin" else rss / 1024  # bytes on macOS, KiB on Linux
-    return result, {"wall_s": wall, "cpu_s": cpu,
-                    "cpu_percent": 100.0 * cpu / wall if wall > 0 else 0.0, "peak_rss_mb": rss_mb}
+    k1, child_rss = children()
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0 + (k1 - k0)
+    unit = 2**20 if sys.platform == "darwin" else 1024  # ru_maxrss: bytes on macOS, KiB on Linux
+    out = {"wall_s": wall, "cpu_s": cpu, "cpu_percent": 100.0 * cpu / wall if wall > 0 else 0.0,
+           "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / unit}
+    if k1 > k0:
+        out["peak_rss_children_mb"] = child_rss / unit
+    return result, out

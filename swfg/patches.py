@@ -21,7 +21,8 @@ import numpy as np
 from .graph import unique_keys
 from .mesh import Topology
 from .params import check, is_number
-from .vsa import VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency, split_labels, vsa
+from .vsa import (VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency, split_faces,
+                  split_labels, vsa)
 
 
 @dataclass
@@ -139,19 +140,25 @@ def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10,
 
 def _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch):
     """Bounded :func:`separate`: a heap of patches above ``alpha`` keyed by ``area · alpha``;
-    each split re-scores only its two halves."""
+    each split re-scores only its two halves. Each patch's faces are kept as a list, so a split
+    costs O(its patch), not O(m)."""
     a = normal_variance(topo, labels)
     area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
     heap = [(-area[r] * a[r], int(r)) for r in np.flatnonzero(a > alpha)]
     heapq.heapify(heap)
     k = int(labels.max()) + 1
+    order = np.argsort(labels, kind="stable")  # faces of each patch, ascending
+    members = dict(enumerate(np.split(order, np.cumsum(np.bincount(labels, minlength=k))[:-1])))
+    labels = labels.copy()
     while heap and k < max_patches:
         _, r = heapq.heappop(heap)
-        faces = np.flatnonzero(labels == r)
-        labels = split_labels(topo, labels, r, max_iter, scratch)
-        if labels.max() + 1 == k:  # a single face: nothing to split
+        faces = members[r]
+        if len(faces) < 2:  # a single face: nothing to split
             continue
-        half = (labels[faces] == k).astype(np.int64)  # 0: stays r, 1: the new patch k
+        second = split_faces(topo, faces, r, max_iter, scratch)
+        labels[faces[second]] = k
+        members[r], members[k] = faces[~second], faces[second]
+        half = second.astype(np.int64)  # 0: stays r, 1: the new patch k
         ah = normal_variance(topo, half, faces)
         areas = np.bincount(half, weights=topo.face_areas[faces], minlength=2)
         for h, label in enumerate((r, k)):

@@ -34,7 +34,7 @@ import numpy as np
 
 from . import search as search_mod
 from .coarse import coarse_mesh, transfer_labels
-from .crest import FeatureParams, crest_lines, filter_beta_per_patch
+from .crest import FeatureParams, crest_lines, filter_beta_per_patch, prepare_crossings
 from .curvature import curvature
 from .extension import ExtensionParams, extend_endpoints
 from .merge import EXTENSION, FEATURE, Chain, MergeParams, chain_steps, merge_wireframe, patch_boundary_mask
@@ -198,7 +198,10 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     """The whole SWFG result for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels);
     its stats hold :func:`wireframe_curves`'s and what each patch step did (``n_patches_vsa``,
     ``n_patches_after_merge``, ``n_patches_after_alpha``, ``n_faces_relabelled``:
-    :func:`swfg.patches.postprocess`; ``n_faces_smoothed`` by Alg. 1)."""
+    :func:`swfg.patches.postprocess`; ``n_faces_smoothed`` by Alg. 1).
+
+    ``curv``: the mesh's Curvature, or a callable returning it, called once the patches are
+    done (a curvature computed alongside them, :func:`extract`)."""
     t0 = time.perf_counter()
     steps = {}  # what each patch step did (swfg.patches.postprocess), for the ablation
     raw, labels = patches(topo, n, p.vsa, p.patches, warm_start, p.seed, steps)
@@ -209,13 +212,14 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
         labels = smooth_boundaries(topo, labels, keep_angle_deg=p.sharp_angle_deg if p.patches.smooth_keeps_sharp else None)
         steps["n_faces_smoothed"] = moved_faces(before, labels)
     stages = {"vsa_s": t1 - t0, "smooth_s": time.perf_counter() - t1}
-    curves, stats = wireframe_curves(topo, curv, labels, p, stages)
+    curves, stats = wireframe_curves(topo, curv() if callable(curv) else curv, labels, p, stages)
     return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats={**steps, **stats}, stages=stages)
 
 
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
-    (``curv``: the mesh's curvature, reused when the mesh is its own proxy).
+    (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
+    proxy).
 
     Returns
     -------
@@ -230,7 +234,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
     Vs, Fs, frame = coarse_mesh(V, F, s.proxy_faces, "search proxy")
     ts = Topology(Vs, Fs) if frame is not None else topo
     # the features of every proxy candidate need it; computed once
-    cs = curv if curv is not None and ts is topo else curvature(ts)
+    cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     chosen, curve, _ = search_mod.search(lambda n, warm: candidate(ts, cs, p, n, warm), objective, s, ns, say)
@@ -241,7 +245,15 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
 # entry point
 
 
-def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
+def _curvature_with_crossings(topo, kinds):
+    """The mesh's curvature with every edge's crest crossings (all the features stage reads of
+    it before the patches are known), as a background worker computes it."""
+    curv = curvature(topo)
+    prepare_crossings(topo, curv, kinds)
+    return curv
+
+
+def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extraction:
     """SWFG on a validated, normalised mesh (the common extractor interface, :mod:`swfg.methods`).
 
     Parameters
@@ -250,6 +262,10 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
     params : SWFGParams
     topo : Topology of (V, F)
     say : optional ``say(message)`` called after every stage (and every n of the search)
+    workers : 2: the mesh's curvature (and its crest crossings) is computed in a forked process
+        on a second core while the patches (or the search on its proxy mesh) are computed, which
+        needs no curvature of the mesh; the same result. ``curvature_s`` is then that process's
+        time, spent beside ``vsa_s`` / ``search_s``, and the measured CPU includes it.
 
     Returns
     -------
@@ -260,11 +276,28 @@ def extract(V, F, params: SWFGParams, topo, say=None) -> Extraction:
     p = params
     say = say or (lambda msg: None)
     stages = dict.fromkeys(STAGES, 0.0)
+    if workers > 1:
+        from .process import Forked
+
+        with Forked(_curvature_with_crossings, topo, p.features.kinds) as bg:
+            def curv():  # waited for once the patches need it
+                if stages["curvature_s"] == 0.0:
+                    bg.result()
+                    stages["curvature_s"] = bg.timing["wall_s"]
+                    say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
+                return bg.result()
+
+            return _extract(V, F, p, topo, say, stages, curv)
     t0 = time.perf_counter()
     curv = curvature(topo)
     stages["curvature_s"] = time.perf_counter() - t0
     say(f"curvature: {len(V)} vertices, {stages['curvature_s']:.2f} s")
+    return _extract(V, F, p, topo, say, stages, curv)
 
+
+def _extract(V, F, p: SWFGParams, topo, say, stages, curv) -> Extraction:
+    """:func:`extract` after the curvature is started (``curv``: a Curvature, or a callable
+    returning it)."""
     t0 = time.perf_counter()
     if p.n_patches is not None:
         best, curve = candidate(topo, curv, p, p.n_patches), None

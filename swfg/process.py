@@ -15,6 +15,7 @@ import os
 import signal
 import subprocess
 import time
+from functools import partial
 
 PR_SET_PDEATHSIG = 1
 INTERRUPTED = 130  # the shell's exit status for a process ended by SIGINT
@@ -28,15 +29,15 @@ class TimedOut(Exception):
     """The child ran past its timeout; its group is dead."""
 
 
-def _die_with_parent(parent: int):
-    def preexec():
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
-        except (OSError, AttributeError):  # not Linux: best effort
-            pass
-        if os.getppid() != parent:  # the parent died before prctl took effect
-            os._exit(1)
-    return preexec
+def die_with(parent: int) -> None:
+    """SIGKILL this process when ``parent`` dies (Linux; best effort elsewhere), and exit now if
+    it is gone already (it died before the request took effect)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: best effort
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def alive(pid: int) -> bool:
@@ -84,7 +85,7 @@ def run(cmd, *, timeout: float | None = None, watch_pid: int | None = None, **po
             handlers[sig] = signal.signal(sig, on_signal)
         except ValueError:  # not the main thread: the caller handles signals
             pass
-    proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=_die_with_parent(os.getpid()), **popen)
+    proc = subprocess.Popen(cmd, start_new_session=True, preexec_fn=partial(die_with, os.getpid()), **popen)
     deadline = None if timeout is None else time.monotonic() + timeout
     try:
         while True:
@@ -111,3 +112,80 @@ def _kill_group(proc: subprocess.Popen) -> None:
     except ProcessLookupError:
         pass
     proc.wait()
+
+
+class Forked:
+    """``fn(*args)`` computed in a forked child process while the caller goes on with other work
+    (on a second core: SWFG's curvature beside its partition, :func:`swfg.pipeline.extract`).
+
+    The child inherits the arguments' memory, so nothing is pickled on the way in; the result
+    comes back pickled through a pipe. The child dies with its parent (:func:`die_with`) and
+    with its process group (Ctrl-C in :func:`run` kills both at once). Use as a context manager:
+    leaving it before :meth:`result` kills the child.
+
+    ``timing`` after :meth:`result`: the child's own ``wall_s`` and ``cpu_s`` for ``fn``.
+    """
+
+    def __init__(self, fn, *args):
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("fork")
+        self.name = f"swfg-{getattr(fn, '__name__', 'work')}"
+        self._conn, child = ctx.Pipe(duplex=False)
+        self._proc = ctx.Process(target=_forked_main, args=(child, os.getpid(), fn, args), daemon=True,
+                                 name=self.name)
+        self._proc.start()
+        child.close()
+        self._done, self._value, self.timing = False, None, None
+
+    def result(self):
+        """``fn(*args)``, waiting for the child; its exception is raised here."""
+        if not self._done:
+            try:
+                status, value, self.timing = self._conn.recv()
+            except EOFError:
+                self._proc.join()
+                raise RuntimeError(f"{self.name} died (exit code {self._proc.exitcode})") from None
+            finally:
+                self._conn.close()
+            self._proc.join()
+            if status != "ok":
+                raise value
+            self._done, self._value = True, value
+        return self._value
+
+    def close(self) -> None:
+        """Kill the child unless it has delivered (idempotent)."""
+        if self._proc.is_alive():
+            self._proc.kill()
+        self._proc.join()
+        self._conn.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _forked_main(conn, parent, fn, args):
+    import pickle
+    import traceback
+
+    die_with(parent)
+    w0, c0 = time.perf_counter(), time.process_time()
+    try:
+        msg = ("ok", fn(*args))
+    except BaseException as exc:  # sent back as it is when it pickles, else as its traceback
+        try:
+            pickle.dumps(exc)
+            msg = ("error", exc)
+        except Exception:
+            msg = ("error", RuntimeError(traceback.format_exc()))
+    timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
+    try:
+        conn.send((*msg, timing))
+    except OSError:  # the parent went away
+        pass
+    finally:
+        conn.close()

@@ -234,3 +234,41 @@ def test_watched_process_gone_stops_the_child():
         process.run([sys.executable, "-c", BUSY], watch_pid=watched.pid)
     watched.wait()
     assert time.perf_counter() - t0 < 5
+
+
+def _square(x):
+    return x * x
+
+
+def _fail(x):
+    raise ValueError(f"no {x}")
+
+
+def _vanish(x):
+    os._exit(3)
+
+
+def _spin(x):
+    while True:
+        pass
+
+
+def test_forked_returns_the_result_and_raises_the_childs_error():
+    import numpy as np
+
+    a = np.arange(10.0)
+    with process.Forked(_square, a) as bg:  # the argument reaches the child by fork, not by pickle
+        assert np.array_equal(bg.result(), a * a) and bg.result() is bg.result()
+        assert bg.timing["wall_s"] >= 0 and bg.timing["cpu_s"] >= 0
+    with process.Forked(_fail, 7) as bg, pytest.raises(ValueError, match="no 7"):
+        bg.result()
+    with process.Forked(_vanish, 0) as bg, pytest.raises(RuntimeError, match="died .exit code 3"):
+        bg.result()
+
+
+def test_forked_child_is_killed_when_the_block_is_left():
+    t0 = time.perf_counter()
+    with process.Forked(_spin, 0) as bg:
+        pid = bg._proc.pid
+        assert process.alive(pid)
+    assert not process.alive(pid) and time.perf_counter() - t0 < 5

@@ -432,6 +432,40 @@ def test_cube_topology():
             assert T.face_edges[f, j] in T.face_edges[g]
 
 
+def test_half_edges_and_corner_fans_against_their_definitions():
+    """Each edge's half-edges are edge j of face f (``3 f + j``) with the edge's two vertices,
+    and the corner fans are the components of the corners joined across interior edges, checked
+    against a per-vertex walk (scipy on a small graph), on a closed mesh, an open one and one
+    with a flipped face (the two faces of an edge then run it the same way)."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    from shapes import bowtie
+
+    V, F = box(2)
+    Fflip = F.copy()
+    Fflip[3] = Fflip[3, ::-1]
+    for V_, F_ in ((V, F), (V, F[5:]), (V, Fflip), bowtie()):
+        T = Topology(V_, F_)
+        he = T.edge_halfedges
+        for col in (0, 1):
+            h = he[:, col]
+            ok = h >= 0
+            a, b = F_.ravel()[h[ok]], F_[h[ok] // 3, (h[ok] % 3 + 1) % 3]
+            assert np.array_equal(np.sort(np.stack([a, b], 1), axis=1), T.edges[ok])
+        assert np.array_equal(T.edge_faces, np.where(he >= 0, he // 3, -1))
+        # reference: corners of vertex v in faces f, g joined when f and g share an edge at v
+        pairs = []
+        for e in np.flatnonzero(T.edge_face_count == 2):
+            f, g = T.edge_faces[e]
+            for v in T.edges[e]:
+                pairs.append((3 * f + list(F_[f]).index(v), 3 * g + list(F_[g]).index(v)))
+        a, b = np.array(pairs).T
+        n = 3 * len(F_)
+        ref = connected_components(sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)), directed=False)[1]
+        assert np.array_equal(T.corner_fans, ref)
+
+
 def test_concave_dihedral_is_negative():
     # an L-shaped prism has one concave edge running along its length
     import gmsh  # noqa: F401

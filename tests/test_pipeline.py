@@ -236,6 +236,21 @@ def test_deterministic(meshes):
     assert dumps_json(da) == dumps_json(db)
 
 
+@pytest.mark.parametrize("params", [{"n_patches": 10},
+                                    {"search": {"n0": 4, "step": 6, "n_max": 16, "proxy_faces": 2000}}])
+def test_curvature_alongside_gives_the_same_result(meshes, params):
+    """workers=2 (the curvature in a forked process beside the patches, or beside the search on
+    its proxy mesh) gives the wireframe and labels of workers=1, and its CPU counts the child."""
+    V, F = meshes("l_block")
+    one = methods.run(SWFG, V, F, params, method="swfg")
+    two = methods.run(SWFG, V, F, params, method="swfg", workers=2)
+    da, db = (wfm.to_dict(e.wireframe) for e in (one, two))
+    assert da.pop("timing")["measured"].get("peak_rss_children_mb") is None
+    t2 = db.pop("timing")
+    assert t2["measured"]["peak_rss_children_mb"] > 0 and t2["stages"]["curvature_s"] > 0
+    assert dumps_json(da) == dumps_json(db) and np.array_equal(one.labels, two.labels)
+
+
 def test_patch_betas_are_crest_beta_per_patch(meshes):
     from swfg.crest import beta
     from swfg.curvature import curvature

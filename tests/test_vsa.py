@@ -6,6 +6,8 @@ import itertools
 import numpy as np
 import pytest
 import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from swfg import patches, vsa
@@ -56,6 +58,22 @@ def test_cylinder_caps_split_from_side(seeding):
             lab = np.unique(labels[cap == c])
             assert len(lab) == 1  # each cap is one patch ...
             assert not np.isin(labels[cap != c], lab).any()  # ... holding nothing else
+
+
+# --------------------------------------------------------------------------------------------
+# labels
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(-5, 40), min_size=1, max_size=60), st.sampled_from([1, 10**9]))
+def test_compact_numbers_labels_by_first_face(values, spread):
+    """Against a dictionary walk: 0, 1, ... in order of first appearance, for dense values and
+    for sparse ones (``spread``: values far apart take the sorting path)."""
+    labels = np.array(values, dtype=np.int64) * spread
+    first = {}
+    for v in labels.tolist():
+        first.setdefault(v, len(first))
+    assert vsa.compact(labels).tolist() == [first[v] for v in labels.tolist()]
 
 
 # --------------------------------------------------------------------------------------------
@@ -375,3 +393,15 @@ def test_flood_does_not_depend_on_the_face_layout(mesh):
     assert np.array_equal(A, np.bincount(zorder, weights=topo.face_areas, minlength=6))
     d = topo.face_normals - P[zorder]
     assert np.allclose(vsa.face_errors(topo, zorder, P), topo.face_areas * (d * d).sum(axis=1), rtol=1e-15, atol=0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 40), st.lists(st.tuples(st.integers(0, 39), st.integers(0, 39)), max_size=60))
+def test_components_number_as_scipy_does(n, edges):
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    e = np.array([(a, b) for a, b in edges if a < n and b < n], dtype=np.int64).reshape(-1, 2)
+    k, lab = vsa.components(n, e[:, 0], e[:, 1])
+    ref = connected_components(sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False)
+    assert k == ref[0] and lab.tolist() == ref[1].tolist()

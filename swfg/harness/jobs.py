@@ -63,8 +63,10 @@ def extract(job: dict) -> None:
     V, F, topo = _load_normalised(job["input"]["mesh"])
     resources.check(len(F), "extract", job["params"].get("memory_limit_mb"), job["input"]["mesh"])
     _say(f"{method} on {model}: {len(F)} triangles, params {p['params']}")
+    # a second process for the methods that use one, when the rule grants two threads
     ext = methods.run(p["entry"], V, F, p["params"], topo=topo, method=method,
-                      sharp_angle_deg=p["sharp_angle_deg"], say=_say)
+                      sharp_angle_deg=p["sharp_angle_deg"], say=_say,
+                      workers=min(2, int(job.get("threads") or 1)))
     wf = ext.wireframe
     methods.write_outputs(ext, V, out["wire"], out["obj"], out.get("patches"))
     timing = wf.timing["measured"]
