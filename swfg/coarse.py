@@ -50,22 +50,34 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
 
     if max_faces is None or len(F) <= max_faces:
         return V, F, None
-    import fast_simplification
+    from .process import Forked
 
     frame = grid_frame(V)
     Vq = to_frame(V, frame)
-    # agg=3: a less aggressive collapse schedule than the default 7, same speed; a decimation
-    # with non-manifold edges (4 of them on the fighter stand-in at agg 7) is retried larger
+    F32 = np.ascontiguousarray(F, dtype=np.int32)
+    # a decimation with non-manifold edges (4 of them on the fighter stand-in at agg 7) is
+    # retried larger
     for target in (max_faces, int(1.25 * max_faces), int(1.5 * max_faces)):
         if target >= len(F):
             break
-        Vs, Fs = fast_simplification.simplify(Vq, np.ascontiguousarray(F, dtype=np.int32), target_count=target, agg=3)
+        # in a forked process: fast_simplification keeps its working arrays in static C++
+        # vectors that are never freed (19 MB after a 62k-face mesh, every later peak included)
+        with Forked(_decimate, Vq, F32, target) as child:
+            Vs, Fs = child.result()
         try:
             Vs, Fs, _ = validate(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)
         except MeshError:
             continue
         return Vs, Fs, frame
     return V, F, None
+
+
+def _decimate(Vq, F32, target: int):
+    """fast_simplification's quadric decimation to ``target`` faces; agg=3: a less aggressive
+    collapse schedule than the default 7, at the same speed."""
+    import fast_simplification
+
+    return fast_simplification.simplify(Vq, F32, target_count=target, agg=3)
 
 
 def transfer_labels(coarse_topo, labels, topo, frame=None) -> np.ndarray:

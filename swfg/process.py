@@ -116,7 +116,10 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 class Forked:
     """``fn(*args)`` computed in a forked child process while the caller goes on with other work
-    (on a second core: SWFG's curvature beside its partition, :func:`swfg.pipeline.extract`).
+    (on a second core: SWFG's curvature beside its partition, :func:`swfg.pipeline.extract`),
+    or only so that the memory the work leaves behind goes with the child (fast_simplification's,
+    :func:`swfg.coarse.coarse_mesh`). In a daemonic process (a ``multiprocessing.Pool`` worker),
+    which may not fork children, the work is done in :meth:`result` instead.
 
     The child inherits the arguments' memory, so nothing is pickled on the way in; the result
     comes back pickled through a pipe. The child dies with its parent (:func:`die_with`) and
@@ -129,17 +132,27 @@ class Forked:
     def __init__(self, fn, *args):
         import multiprocessing
 
-        ctx = multiprocessing.get_context("fork")
         self.name = f"swfg-{getattr(fn, '__name__', 'work')}"
+        self._done, self._value, self.timing, self._proc = False, None, None, None
+        if multiprocessing.current_process().daemon:
+            # a daemonic process (a multiprocessing.Pool worker) may not have children: the
+            # work is then done here, when the result is asked for
+            self._fn, self._args = fn, args
+            return
+        ctx = multiprocessing.get_context("fork")
         self._conn, child = ctx.Pipe(duplex=False)
         self._proc = ctx.Process(target=_forked_main, args=(child, os.getpid(), fn, args), daemon=True,
                                  name=self.name)
         self._proc.start()
         child.close()
-        self._done, self._value, self.timing = False, None, None
 
     def result(self):
         """``fn(*args)``, waiting for the child; its exception is raised here."""
+        if not self._done and self._proc is None:
+            w0, c0 = time.perf_counter(), time.process_time()
+            self._value = self._fn(*self._args)
+            self.timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
+            self._done = True
         if not self._done:
             try:
                 status, value, self.timing = self._conn.recv()
@@ -156,6 +169,8 @@ class Forked:
 
     def close(self) -> None:
         """Kill the child unless it has delivered (idempotent)."""
+        if self._proc is None:
+            return
         if self._proc.is_alive():
             self._proc.kill()
         self._proc.join()

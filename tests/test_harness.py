@@ -272,3 +272,16 @@ def test_forked_child_is_killed_when_the_block_is_left():
         pid = bg._proc.pid
         assert process.alive(pid)
     assert not process.alive(pid) and time.perf_counter() - t0 < 5
+
+
+def test_forked_work_runs_in_place_inside_a_daemonic_process():
+    """A multiprocessing.Pool worker may not fork: Forked computes there, when asked."""
+    import multiprocessing
+
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        assert pool.apply(_forked_square_pid, (3,)) == (9, True)
+
+
+def _forked_square_pid(x):
+    with process.Forked(os.getpid) as bg:
+        return _square(x), bg.result() == os.getpid()
