@@ -23,7 +23,11 @@ def unique_edges(edges: np.ndarray) -> np.ndarray:
     """
     e = np.sort(np.asarray(edges, dtype=np.int64).reshape(-1, 2), axis=1)
     e = e[e[:, 0] != e[:, 1]]
-    return np.unique(e, axis=0) if len(e) else e
+    if len(e) == 0:
+        return e
+    n = int(e[:, 1].max()) + 1  # one key per row: np.unique(e, axis=0)'s order, ~10x faster
+    keys = unique_keys(e[:, 0] * n + e[:, 1])
+    return np.stack([keys // n, keys % n], axis=1)
 
 
 def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
@@ -104,8 +108,9 @@ def _walk_all(indptr, nbr, is_node, deg) -> list[tuple[np.ndarray, bool]]:
     return out
 
 
-def unique_keys(keys: np.ndarray, return_inverse: bool = False):
-    """``np.unique`` of a 1-D integer array by one sort (same output, same inverse).
+def unique_keys(keys: np.ndarray, return_inverse: bool = False, return_counts: bool = False):
+    """``np.unique`` of a 1-D integer array by one sort (same output, same inverse, same counts;
+    one of the two at a time).
 
     numpy 2.x's ``np.unique`` goes through a hash table first: on 6M int64 keys it took 9.3 s
     where a sort and a neighbour test take 0.08 s (numpy 2.4.6). Mesh edges and split vertices
@@ -115,8 +120,13 @@ def unique_keys(keys: np.ndarray, return_inverse: bool = False):
     -------
     unique : sorted unique keys
     inverse : (only with ``return_inverse``) index into ``unique`` of each key
+    counts : (only with ``return_counts``) how often each unique key occurs
     """
     keys = np.asarray(keys).ravel()
+    if return_counts:
+        s = np.sort(keys)
+        first = np.flatnonzero(np.concatenate(([True], s[1:] != s[:-1]))) if len(s) else np.zeros(0, np.int64)
+        return s[first], np.diff(np.append(first, len(s)))
     if not return_inverse:
         s = np.sort(keys)
         # np.concatenate, not np.r_ (~20 µs of Python per call; VSA's post-processing calls this

@@ -277,7 +277,9 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
         labels[move] = nli[pos, j[pos]]  # labels is this function's own array (compact's)
         _moved(topo, labels, nl, move)
         near = _csr_rows(vf, topo.F[move].ravel())[0]
-        left = idx[sel][~np.isin(idx[sel], move)]  # idx is sorted and unique: setdiff1d's result
+        stay = np.ones(len(sel), dtype=bool)  # move is a subset of the sorted idx[sel]
+        stay[np.searchsorted(idx[sel], move)] = False
+        left = idx[sel][stay]
         active = unique_keys(np.concatenate([near, left]))
     return compact(labels)
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .graph import unique_keys
 from .mesh import Topology
 from .params import check, is_number
 from .spatial import morton_order
@@ -297,11 +298,12 @@ def patch_adjacency(topo: Topology, labels) -> np.ndarray:
     fa = topo.face_adjacency
     la, lb = labels[fa[:, 0]], labels[fa[:, 1]]
     diff = la != lb
-    pairs = np.sort(np.stack([la[diff], lb[diff]], axis=1), axis=1)
-    if len(pairs) == 0:
+    a, b = np.minimum(la[diff], lb[diff]), np.maximum(la[diff], lb[diff])
+    if len(a) == 0:
         return np.empty((0, 3), dtype=np.int64)
-    uniq, counts = np.unique(pairs, axis=0, return_counts=True)
-    return np.column_stack([uniq, counts]).astype(np.int64)
+    k = int(b.max()) + 1  # one key per pair (np.unique(pairs, axis=0) sorted rows 5x slower)
+    keys, counts = unique_keys(a * k + b, return_counts=True)
+    return np.column_stack([keys // k, keys % k, counts]).astype(np.int64)
 
 
 def enforce_connectivity(topo: Topology, labels, fragment_frac: float = 0.25) -> np.ndarray:

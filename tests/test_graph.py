@@ -1,10 +1,11 @@
-"""swfg.graph.chains: splitting edge sets at junctions, endpoints, breaks; cycles closed."""
+"""swfg.graph: chains (splitting edge sets at junctions, endpoints, breaks; cycles closed), unique keys and edges."""
 from __future__ import annotations
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from swfg import graph
 from swfg.graph import chains, unique_edges
 
 
@@ -77,3 +78,24 @@ def test_numba_walk_equals_python_walk(monkeypatch):
         assert len(fast) == len(slow)
         for (a, ca), (b, cb) in zip(fast, slow):
             assert np.array_equal(a, b) and ca == cb
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(-3, 10**12), max_size=50))
+def test_unique_keys_is_numpys_unique(keys):
+    keys = np.array(keys, dtype=np.int64)
+    u, inv, cnt = np.unique(keys, return_inverse=True, return_counts=True)
+    assert np.array_equal(graph.unique_keys(keys), u)
+    got_u, got_inv = graph.unique_keys(keys, return_inverse=True)
+    assert np.array_equal(got_u, u) and np.array_equal(got_inv, inv.ravel())
+    got_u, got_cnt = graph.unique_keys(keys, return_counts=True)
+    assert np.array_equal(got_u, u) and np.array_equal(got_cnt, cnt)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 30), st.integers(0, 30)), max_size=40))
+def test_unique_edges_is_numpys_unique_of_sorted_rows(edges):
+    e = np.sort(np.array(edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    e = e[e[:, 0] != e[:, 1]]
+    ref = np.unique(e, axis=0) if len(e) else e
+    assert np.array_equal(graph.unique_edges(np.array(edges, dtype=np.int64).reshape(-1, 2)), ref)
