@@ -133,13 +133,14 @@ def cli_extract(args) -> int:
     p = methods.parse(entry, params, owner=f"method {args.method!r}")  # fail before loading
 
     t0 = time.perf_counter()
-    V, F, report = load_mesh(args.mesh, n_triangles=args.triangles)
+    V, F, report, topo = load_mesh(args.mesh, n_triangles=args.triangles, topology=True)
     V, _ = normalize(V)
+    topo = topo.moved(V)  # the validation's connectivity, on the normalised positions
     resources.check(len(F), "extract", args.memory_limit, args.mesh)
     say(f"loaded {args.mesh}: {len(V)} vertices, {len(F)} triangles "
         f"({'watertight' if report.get('watertight') else 'open'}), {time.perf_counter() - t0:.2f} s")
     sharp = getattr(p, "sharp_angle_deg", None)
-    ext = methods.run(entry, V, F, p, method=args.method.partition(":")[2] or args.method, say=say,
+    ext = methods.run(entry, V, F, p, topo=topo, method=args.method.partition(":")[2] or args.method, say=say,
                       workers=args.workers, **({"sharp_angle_deg": sharp} if sharp is not None else {}))
     wf = ext.wireframe
     written = methods.write_outputs(ext, V, out, obj, args.labels)

@@ -364,8 +364,14 @@ def _repair(V, F, report, merge=True):
     degenerate = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 0] == F[:, 2]) | tiny
     report["degenerate_faces"] = int(degenerate.sum())
     F = F[~degenerate]
-    # duplicate faces: same vertex set, whatever the winding
-    _, first = np.unique(np.sort(F, axis=1), axis=0, return_index=True)
+    # duplicate faces: same vertex set, whatever the winding; one key per sorted row where it
+    # fits in int64 (np.unique(axis=0) sorted the rows in 2.3 s at 1M faces, the keys in 0.2 s)
+    S = np.sort(F, axis=1)
+    n = len(V)
+    if n < 2**21:
+        _, first = np.unique((S[:, 0] * n + S[:, 1]) * n + S[:, 2], return_index=True)
+    else:
+        _, first = np.unique(S, axis=0, return_index=True)
     report["duplicate_faces"] = int(len(F) - len(first))
     F = F[np.sort(first)]
     # unreferenced vertices
@@ -737,6 +743,22 @@ class Topology:
     def diagonal(self) -> float:
         """Bounding-box diagonal length."""
         return float(np.linalg.norm(np.ptp(self.V, axis=0)))
+
+    #: the cached properties that depend on the faces alone (kept by :meth:`moved`)
+    CONNECTIVITY = ("_edges_and_inverse", "edges", "face_edges", "edge_face_count", "edge_halfedges", "edge_faces",
+                    "face_adjacency", "face_neighbors", "vertex_adjacency", "_k_rings", "vertex_faces",
+                    "face_components", "boundary_edges", "boundary_loops", "winding_consistent")
+
+    def moved(self, V) -> "Topology":
+        """The Topology of the same faces on the vertex positions ``V`` (same count; e.g. the
+        mesh normalised after its validation): the connectivity computed so far is kept (~2 s
+        at 1M faces), every geometric property is computed anew."""
+        V = np.asarray(V, dtype=np.float64)
+        if V.shape != self.V.shape:
+            raise ValueError(f"moved: V must have shape {self.V.shape}, got {V.shape}")
+        t = Topology(V, self.F)
+        t.__dict__.update({k: v for k, v in self.__dict__.items() if k in self.CONNECTIVITY})
+        return t
 
     def build_all(self) -> "Topology":
         """Compute every cached property now (benchmarks, or before forking workers)."""

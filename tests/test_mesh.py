@@ -364,6 +364,30 @@ def test_load_mesh_hands_over_the_topology_of_its_arrays(tmp_path, repair):
     assert "corner_fans" not in topo.__dict__  # the checks' own caches are not carried along
 
 
+def test_moved_topology_is_a_fresh_topology_of_the_new_positions():
+    """Every cached property of ``topo.moved(V2)`` equals a Topology built on ``V2`` (the
+    connectivity carried over, the geometry recomputed), for a normalisation and a bend."""
+    V, F = box(2)
+    topo = Topology(V, F).build_all()
+    for V2 in (normalize(V)[0], V + 0.1 * np.sin(3 * V[:, [1, 2, 0]])):
+        got, ref = topo.moved(V2).build_all(), Topology(V2, F).build_all()
+        assert set(got.__dict__) == set(ref.__dict__)
+        for name, value in ref.__dict__.items():
+            if name in ("V", "F"):
+                continue
+            other = got.__dict__[name]
+            if isinstance(value, dict):  # k-rings
+                assert value.keys() == other.keys() and all((value[k] != other[k]).nnz == 0 for k in value)
+            elif hasattr(value, "tocsr"):
+                assert (value != other).nnz == 0, name
+            elif isinstance(value, (list, tuple)):
+                assert len(value) == len(other) and all(np.array_equal(a, b) for a, b in zip(value, other))
+            else:
+                assert np.array_equal(value, other), name
+    with pytest.raises(ValueError, match="shape"):
+        topo.moved(V[:-1])
+
+
 def test_own_ply_is_read_as_trimesh_reads_it(tmp_path):
     V, F = box(2)
     V = V + 1e-3 * np.sin(np.arange(V.size)).reshape(V.shape)  # coordinates with all 64 bits
