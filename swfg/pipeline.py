@@ -281,7 +281,7 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
 
         with Forked(_curvature_with_crossings, topo, p.features.kinds) as bg:
             def curv():  # waited for once the patches need it
-                if stages["curvature_s"] == 0.0:
+                if bg.timing is None:  # the first call
                     bg.result()
                     stages["curvature_s"] = bg.timing["wall_s"]
                     say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
