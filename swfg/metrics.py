@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .graph import unique_keys
+from .process import die_with
 from .spatial import morton_order
 
 
@@ -314,8 +315,6 @@ def _worker(role, conn, parent, Va, Fa, samples_per_face, seed, max_samples, eng
     waits for ``(Vb, Fb, maxdist)`` (None: nothing to measure) and replies ``("ok", (max, mean,
     RMS, k))`` or ``("error", traceback)``."""
     import traceback
-
-    from .process import die_with
 
     die_with(parent)  # a worker inside MeshLab / libigl must not outlive a killed parent
     clock = lambda: (time.perf_counter(), time.process_time())  # noqa: E731
