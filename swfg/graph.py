@@ -123,18 +123,16 @@ def unique_keys(keys: np.ndarray, return_inverse: bool = False, return_counts: b
     counts : (only with ``return_counts``) how often each unique key occurs
     """
     keys = np.asarray(keys).ravel()
-    if return_counts:
-        s = np.sort(keys)
-        first = np.flatnonzero(np.concatenate(([True], s[1:] != s[:-1]))) if len(s) else np.zeros(0, np.int64)
-        return s[first], np.diff(np.append(first, len(s)))
-    if not return_inverse:
-        s = np.sort(keys)
-        # np.concatenate, not np.r_ (~20 µs of Python per call; VSA's post-processing calls this
-        # a few hundred times per search candidate)
-        return s[np.concatenate(([True], s[1:] != s[:-1]))] if len(s) else s
-    order = np.argsort(keys)  # any order of equal keys gives the same inverse
-    s = keys[order]
+    order = np.argsort(keys) if return_inverse else None  # any order of equal keys: the same inverse
+    s = keys[order] if return_inverse else np.sort(keys)
+    # np.concatenate, not np.r_ (~20 µs of Python per call; VSA's post-processing calls this a
+    # few hundred times per search candidate)
     first = np.concatenate(([True], s[1:] != s[:-1])) if len(s) else np.zeros(0, dtype=bool)
-    inverse = np.empty(len(keys), dtype=np.int64)
-    inverse[order] = np.cumsum(first) - 1
-    return s[first], inverse
+    if return_inverse:
+        inverse = np.empty(len(keys), dtype=np.int64)
+        inverse[order] = np.cumsum(first) - 1
+        return s[first], inverse
+    if return_counts:
+        at = np.flatnonzero(first)
+        return s[at], np.diff(np.append(at, len(s)))
+    return s[first]

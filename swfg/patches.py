@@ -149,7 +149,7 @@ def _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch):
     k = int(labels.max()) + 1
     order = np.argsort(labels, kind="stable")  # faces of each patch, ascending
     members = dict(enumerate(np.split(order, np.cumsum(np.bincount(labels, minlength=k))[:-1])))
-    labels = labels.copy()
+    # labels is separate's own array (compact's): changed in place
     while heap and k < max_patches:
         _, r = heapq.heappop(heap)
         faces = members[r]

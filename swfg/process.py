@@ -148,12 +148,13 @@ class Forked:
 
     def result(self):
         """``fn(*args)``, waiting for the child; its exception is raised here."""
-        if not self._done and self._proc is None:
+        if self._done:
+            return self._value
+        if self._proc is None:  # no child (a daemonic process): the work is done here
             w0, c0 = time.perf_counter(), time.process_time()
             self._value = self._fn(*self._args)
             self.timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
-            self._done = True
-        if not self._done:
+        else:
             try:
                 status, value, self.timing = self._conn.recv()
             except EOFError:
@@ -164,7 +165,8 @@ class Forked:
             self._proc.join()
             if status != "ok":
                 raise value
-            self._done, self._value = True, value
+            self._value = value
+        self._done = True
         return self._value
 
     def close(self) -> None:

@@ -31,6 +31,11 @@ def _load_normalised(path):
     return V, F, topo
 
 
+def _workers(job: dict) -> int:
+    """Processes a job may use: two when its rule grants two threads (``--set-threads``)."""
+    return min(2, int(job.get("threads") or 1))
+
+
 def mesh(job: dict) -> None:
     """Build/load, validate and normalise one model; mesh PLY, ground truth, preview, record."""
     from .. import datasets
@@ -63,10 +68,8 @@ def extract(job: dict) -> None:
     V, F, topo = _load_normalised(job["input"]["mesh"])
     resources.check(len(F), "extract", job["params"].get("memory_limit_mb"), job["input"]["mesh"])
     _say(f"{method} on {model}: {len(F)} triangles, params {p['params']}")
-    # a second process for the methods that use one, when the rule grants two threads
     ext = methods.run(p["entry"], V, F, p["params"], topo=topo, method=method,
-                      sharp_angle_deg=p["sharp_angle_deg"], say=_say,
-                      workers=min(2, int(job.get("threads") or 1)))
+                      sharp_angle_deg=p["sharp_angle_deg"], say=_say, workers=_workers(job))
     wf = ext.wireframe
     methods.write_outputs(ext, V, out["wire"], out["obj"], out.get("patches"))
     timing = wf.timing["measured"]
@@ -109,7 +112,7 @@ def evaluate(job: dict) -> None:
     else:
         _say(f"evaluating {method} on {model}: {len(wf.curves)} curves, ground truth: {gt is not None}")
         # the two distance directions run in parallel when the rule grants two threads
-        res = dict(run_evaluate(V, F, wf, gt=gt, workers=min(2, int(job.get("threads") or 1)), topo=topo,
+        res = dict(run_evaluate(V, F, wf, gt=gt, workers=_workers(job), topo=topo,
                                 **p["evaluate"]))
     recon = res.pop("reconstruction", None)
     status = res.pop("status", records.OK)
