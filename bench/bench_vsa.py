@@ -65,7 +65,8 @@ def _measure(path: str) -> dict:
         return Candidate(n=n, raw=r, labels=lab, curves=[], stats={}, stages={})
 
     def patch_search(sp):
-        chosen, curve, _ = search.search(build, search.energy_objective(topo), sp, search.grid(sp, 1, len(F)))
+        chosen, curve, _ = search.search(build, search.inline(search.energy_objective(topo)), sp,
+                                         search.grid(sp, 1, len(F)))
         return chosen, curve
 
     sp = SearchParams()

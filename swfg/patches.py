@@ -17,6 +17,7 @@ import heapq
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .graph import unique_keys
 from .mesh import Topology
@@ -243,7 +244,10 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
     (``= A_T (2 - 2 n̄_T·N_i)`` for unit normals, ``n̄_T`` the mean of the three vertex normals).
 
     Proxies are fixed during the rounds, so every move strictly lowers the total distance and the
-    loop ends; only connectivity-safe moves are made and no patch is emptied.
+    loop ends; only connectivity-safe moves are made (:func:`_safe_to_leave`), no two faces sharing
+    a vertex move in one round (:func:`_independent`: larger gain first, then lower face id), and
+    no patch is emptied. The rounds run in numba (:func:`_relabel_rounds`): on the search's
+    5,000-face proxy meshes their numpy form spent ~30 ms a call in per-round overhead.
 
     Returns
     -------
@@ -252,36 +256,128 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
     labels = compact(labels)
     P = fit_proxies(topo, labels)
     nbar = topo.vertex_normals[topo.F].mean(axis=1)
-    A = topo.face_areas
     nl = _neighbor_labels(topo, labels)
-    active = _boundary_faces(nl, labels)
     vf = topo.vertex_faces.tocsr()
-    for _ in range(max_rounds):
-        # only faces near the last moves (or left over) can change; the rest stay as they were
-        idx = active[((nl[active] >= 0) & (nl[active] != labels[active, None])).any(axis=1)]
-        nli, own = nl[idx], labels[idx]
-        cost = A[idx, None] * (2.0 - 2.0 * np.einsum("ij,ikj->ik", nbar[idx], P[np.maximum(nli, 0)]))
-        cost[(nli < 0) | (nli == own[:, None])] = np.inf
-        own_cost = A[idx] * (2.0 - 2.0 * np.einsum("ij,ij->i", nbar[idx], P[own]))
-        j = np.argmin(cost, axis=1)
-        gain = own_cost - cost[np.arange(len(idx)), j]
-        ok = gain > 1e-12 * A[idx]
-        ok[ok] = _safe_to_leave(topo, labels, nl, idx[ok])
-        if not ok.any():
-            break
-        sel = np.flatnonzero(ok)
-        rank = np.empty(len(sel))
-        rank[np.lexsort((-idx[sel], gain[sel]))] = np.arange(len(sel))  # larger gain, lower id
-        move = _independent(topo, idx[sel], rank)
-        pos = np.searchsorted(idx, move)
-        labels[move] = nli[pos, j[pos]]  # labels is this function's own array (compact's)
-        _moved(topo, labels, nl, move)
-        near = _csr_rows(vf, topo.F[move].ravel())[0]
-        stay = np.ones(len(sel), dtype=bool)  # move is a subset of the sorted idx[sel]
-        stay[np.searchsorted(idx[sel], move)] = False
-        left = idx[sel][stay]
-        active = unique_keys(np.concatenate([near, left]))
+    on_boundary = np.zeros(len(topo.V), dtype=np.bool_)
+    on_boundary[topo.edges[topo.boundary_edges].ravel()] = True
+    _relabel_rounds(topo.F, topo.face_neighbors, vf.indptr, vf.indices, on_boundary, topo.face_areas, nbar, P,
+                    labels, nl, _boundary_faces(nl, labels), max_rounds)
     return compact(labels)
+
+
+@njit(cache=True)
+def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, active, max_rounds):
+    """The rounds of :func:`relabel_boundaries` on ``labels`` and their neighbour labels ``nl``
+    (:func:`_neighbor_labels`), both changed in place; ``active``: the faces to look at first."""
+    m, n = len(F), len(on_boundary)
+    best = np.full(n, -1)  # per vertex: the highest rank of a candidate face around it
+    mark = np.zeros(m, dtype=np.bool_)
+    for _ in range(max_rounds):
+        # candidates: faces of ``active`` on a patch boundary whose best neighbour patch gains
+        cand = np.empty(len(active), dtype=np.int64)
+        target = np.empty(len(active), dtype=np.int64)
+        gain = np.empty(len(active))
+        c = 0
+        for f in active:
+            own = labels[f]
+            a = A[f]
+            oc = a * (2.0 - 2.0 * (nbar[f, 0] * P[own, 0] + nbar[f, 1] * P[own, 1] + nbar[f, 2] * P[own, 2]))
+            bc, bj, n_own, odd = np.inf, -1, 0, -1
+            for k in range(3):
+                q = nl[f, k]
+                if q == own:
+                    n_own += 1
+                    continue
+                if odd < 0:
+                    odd = k
+                if q < 0:
+                    continue
+                cost = a * (2.0 - 2.0 * (nbar[f, 0] * P[q, 0] + nbar[f, 1] * P[q, 1] + nbar[f, 2] * P[q, 2]))
+                if cost < bc:
+                    bc, bj = cost, k
+            if bj < 0 or not oc - bc > 1e-12 * a:
+                continue
+            # safe to leave: a leaf of its patch, or two own neighbours joined around an interior
+            # vertex whose faces are all in the patch
+            if n_own == 2:
+                v = F[f, (odd + 2) % 3]
+                if on_boundary[v]:
+                    continue
+                uniform = True
+                for t in range(vf_ptr[v], vf_ptr[v + 1]):
+                    if labels[vf_idx[t]] != own:
+                        uniform = False
+                        break
+                if not uniform:
+                    continue
+            elif n_own != 1:
+                continue
+            cand[c], target[c], gain[c] = f, nl[f, bj], oc - bc
+            c += 1
+        if c == 0:
+            break
+        cand, target, gain = cand[:c], target[:c], gain[:c]
+        # rank: larger gain higher, equal gains the lower face id higher (candidates are in
+        # increasing id, so a stable sort of the reversed list by gain)
+        order = np.argsort(gain[::-1], kind="mergesort")
+        rank = np.empty(c, dtype=np.int64)
+        for r in range(c):
+            rank[c - 1 - order[r]] = r
+        for t in range(c):
+            for i in range(3):
+                v = F[cand[t], i]
+                best[v] = max(best[v], rank[t])
+        moved = np.zeros(c, dtype=np.bool_)
+        for t in range(c):
+            f = cand[t]
+            moved[t] = best[F[f, 0]] == rank[t] and best[F[f, 1]] == rank[t] and best[F[f, 2]] == rank[t]
+        for t in range(c):
+            for i in range(3):
+                best[F[cand[t], i]] = -1
+        # move, refresh the neighbours' nl rows, then look at the faces around the moved ones and
+        # the candidates that did not move
+        for t in range(c):
+            if moved[t]:
+                labels[cand[t]] = target[t]
+        for t in range(c):
+            if moved[t]:
+                f = cand[t]
+                for k in range(3):
+                    g = nb[f, k]
+                    if g >= 0:
+                        for i in range(3):
+                            h = nb[g, i]
+                            nl[g, i] = labels[h] if h >= 0 else -1
+        nxt = 0
+        for t in range(c):
+            if moved[t]:
+                for i in range(3):
+                    v = F[cand[t], i]
+                    for u in range(vf_ptr[v], vf_ptr[v + 1]):
+                        g = vf_idx[u]
+                        if not mark[g]:
+                            mark[g] = True
+                            nxt += 1
+            elif not mark[cand[t]]:
+                mark[cand[t]] = True
+                nxt += 1
+        active = np.empty(nxt, dtype=np.int64)
+        nxt = 0
+        for t in range(c):
+            if moved[t]:
+                for i in range(3):
+                    v = F[cand[t], i]
+                    for u in range(vf_ptr[v], vf_ptr[v + 1]):
+                        g = vf_idx[u]
+                        if mark[g]:
+                            mark[g] = False
+                            active[nxt] = g
+                            nxt += 1
+            elif mark[cand[t]]:
+                mark[cand[t]] = False
+                active[nxt] = cand[t]
+                nxt += 1
+        active.sort()
 
 
 def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_angle_deg: float | None = None) -> np.ndarray:

@@ -194,14 +194,11 @@ def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
     return res.curves, stats
 
 
-def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
-    """The whole SWFG result for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels);
-    its stats hold :func:`wireframe_curves`'s and what each patch step did (``n_patches_vsa``,
-    ``n_patches_after_merge``, ``n_patches_after_alpha``, ``n_faces_relabelled``:
-    :func:`swfg.patches.postprocess`; ``n_faces_smoothed`` by Alg. 1).
-
-    ``curv``: the mesh's Curvature, or a callable returning it, called once the patches are
-    done (a curvature computed alongside them, :func:`extract`)."""
+def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
+    """SWFG's patches for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels), Alg. 1
+    smoothing included: a Candidate without curves yet (:func:`complete`). Its stats say what each
+    patch step did (``n_patches_vsa``, ``n_patches_after_merge``, ``n_patches_after_alpha``,
+    ``n_faces_relabelled``: :func:`swfg.patches.postprocess`; ``n_faces_smoothed`` by Alg. 1)."""
     t0 = time.perf_counter()
     steps = {}  # what each patch step did (swfg.patches.postprocess), for the ablation
     raw, labels = patches(topo, n, p.vsa, p.patches, warm_start, p.seed, steps)
@@ -212,14 +209,35 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
         labels = smooth_boundaries(topo, labels, keep_angle_deg=p.sharp_angle_deg if p.patches.smooth_keeps_sharp else None)
         steps["n_faces_smoothed"] = moved_faces(before, labels)
     stages = {"vsa_s": t1 - t0, "smooth_s": time.perf_counter() - t1}
-    curves, stats = wireframe_curves(topo, curv() if callable(curv) else curv, labels, p, stages)
-    return Candidate(n=n, raw=raw, labels=labels, curves=curves, stats={**steps, **stats}, stages=stages)
+    return Candidate(n=n, raw=raw, labels=labels, curves=[], stats=steps, stages=stages)
 
 
-def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
+def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+    """``cand`` (:func:`partition`) with its curves (:func:`wireframe_curves`) and their stats,
+    completed in place and returned. ``curv``: the mesh's Curvature, or a callable returning it,
+    called only now (a curvature computed alongside the patches, :func:`extract`)."""
+    cand.curves, stats = wireframe_curves(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
+    cand.stats.update(stats)
+    return cand
+
+
+def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
+    """The whole SWFG result for ``n`` VSA proxies: :func:`partition`, then :func:`complete`."""
+    return complete(topo, curv, p, partition(topo, p, n, warm_start))
+
+
+def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
+    """A search candidate completed and its objective: ``(value, candidate)``."""
+    cand = complete(topo, curv, p, cand)
+    return float(objective(cand)), cand
+
+
+def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
-    proxy).
+    proxy). With ``workers`` 2 each candidate's curves and objective are computed in a forked
+    worker while the next candidate's patches are computed here (the same candidates and
+    values, :func:`swfg.search.search`'s ``ahead``).
 
     Returns
     -------
@@ -229,6 +247,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
         on, and its grid frame (:func:`swfg.coarse.coarse_mesh`)
     """
     from .mesh import Topology
+    from .process import Worker
 
     s = p.search
     Vs, Fs, frame = coarse_mesh(V, F, s.proxy_faces, "search proxy")
@@ -237,7 +256,9 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None):
     cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
-    chosen, curve, _ = search_mod.search(lambda n, warm: candidate(ts, cs, p, n, warm), objective, s, ns, say)
+    with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
+        chosen, curve, _ = search_mod.search(lambda n, warm: partition(ts, p, n, warm), scorer.submit, s, ns, say,
+                                             ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
 
 
@@ -287,7 +308,7 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
                     say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
                 return bg.result()
 
-            return _extract(V, F, p, topo, say, stages, curv)
+            return _extract(V, F, p, topo, say, stages, curv, workers)
     t0 = time.perf_counter()
     curv = curvature(topo)
     stages["curvature_s"] = time.perf_counter() - t0
@@ -295,7 +316,7 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     return _extract(V, F, p, topo, say, stages, curv)
 
 
-def _extract(V, F, p: SWFGParams, topo, say, stages, curv) -> Extraction:
+def _extract(V, F, p: SWFGParams, topo, say, stages, curv, workers: int = 1) -> Extraction:
     """:func:`extract` after the curvature is started (``curv``: a Curvature, or a callable
     returning it)."""
     t0 = time.perf_counter()
@@ -303,7 +324,7 @@ def _extract(V, F, p: SWFGParams, topo, say, stages, curv) -> Extraction:
         best, curve = candidate(topo, curv, p, p.n_patches), None
         stages.update(best.stages)
     else:
-        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv)
+        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv, workers)
         # the chosen n (with confirm > 0 larger ones too, while they improve) at full resolution,
         # warm-started from the proxy's partition
         s = p.search

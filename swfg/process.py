@@ -114,69 +114,79 @@ def _kill_group(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
-class Forked:
-    """``fn(*args)`` computed in a forked child process while the caller goes on with other work
-    (on a second core: SWFG's curvature beside its partition, :func:`swfg.pipeline.extract`),
-    or only so that the memory the work leaves behind goes with the child (fast_simplification's,
-    :func:`swfg.coarse.coarse_mesh`). In a daemonic process (a ``multiprocessing.Pool`` worker),
-    which may not fork children, the work is done in :meth:`result` instead.
+class Worker:
+    """``fn(*args, *job)`` for each ``job`` submitted, computed in order in one forked child
+    process while the caller goes on with other work (on a second core: the objective of one
+    search candidate while the next is built, :func:`swfg.search.search`). With ``fork=False``,
+    and in a daemonic process (a ``multiprocessing.Pool`` worker), which may not fork children,
+    each job is computed in place instead, when its result is asked for (``forked`` is then
+    False).
 
-    The child inherits the arguments' memory, so nothing is pickled on the way in; the result
-    comes back pickled through a pipe. The child dies with its parent (:func:`die_with`) and
-    with its process group (Ctrl-C in :func:`run` kills both at once). Use as a context manager:
-    leaving it before :meth:`result` kills the child.
+    The child inherits ``args`` by fork, so nothing of them is pickled; each ``job`` goes to it
+    pickled and each result comes back pickled. The child reads jobs on a thread of its own, so a
+    caller that submits several jobs before asking for any result never blocks on a full pipe.
+    The child dies with its parent (:func:`die_with`) and with its process group (Ctrl-C in
+    :func:`run` kills both at once). Use as a context manager: leaving it kills the child.
 
-    ``timing`` after :meth:`result`: the child's own ``wall_s`` and ``cpu_s`` for ``fn``.
+    ``timing`` after each result: the child's own ``wall_s`` and ``cpu_s`` for that job.
     """
 
-    def __init__(self, fn, *args):
+    def __init__(self, fn, *args, fork: bool = True):
         import multiprocessing
 
         self.name = f"swfg-{getattr(fn, '__name__', 'work')}"
-        self._done, self._value, self.timing, self._proc = False, None, None, None
-        if multiprocessing.current_process().daemon:
-            # a daemonic process (a multiprocessing.Pool worker) may not have children: the
-            # work is then done here, when the result is asked for
-            self._fn, self._args = fn, args
+        self._fn, self._args, self.timing, self._proc = fn, args, None, None
+        self.forked = fork and not multiprocessing.current_process().daemon
+        if not self.forked:
             return
         ctx = multiprocessing.get_context("fork")
-        self._conn, child = ctx.Pipe(duplex=False)
-        self._proc = ctx.Process(target=_forked_main, args=(child, os.getpid(), fn, args), daemon=True,
+        self._jobs, jobs = ctx.Pipe(duplex=False)[::-1]  # (parent's send end, child's receive end)
+        self._results, results = ctx.Pipe(duplex=False)
+        self._sent, self._got, self._early = 0, 0, {}
+        self._proc = ctx.Process(target=_worker_main, args=(jobs, results, os.getpid(), fn, args), daemon=True,
                                  name=self.name)
         self._proc.start()
-        child.close()
+        jobs.close()
+        results.close()
 
-    def result(self):
-        """``fn(*args)``, waiting for the child; its exception is raised here."""
-        if self._done:
-            return self._value
-        if self._proc is None:  # no child (a daemonic process): the work is done here
-            w0, c0 = time.perf_counter(), time.process_time()
-            self._value = self._fn(*self._args)
+    def submit(self, *job):
+        """Start ``fn(*args, *job)``; returns ``wait()``, which returns its value (waiting for the
+        child) or raises its exception."""
+        if not self.forked:
+            return partial(self._in_place, job)
+        k, self._sent = self._sent, self._sent + 1
+        self._jobs.send(job)
+        return partial(self._result, k)
+
+    def _in_place(self, job):
+        w0, c0 = time.perf_counter(), time.process_time()
+        try:
+            return self._fn(*self._args, *job)
+        finally:
             self.timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
-        else:
+
+    def _result(self, k):
+        while k not in self._early:  # the results come in the order the jobs were sent
             try:
-                status, value, self.timing = self._conn.recv()
+                self._early[self._got] = self._results.recv()
             except EOFError:
                 self._proc.join()
                 raise RuntimeError(f"{self.name} died (exit code {self._proc.exitcode})") from None
-            finally:
-                self._conn.close()
-            self._proc.join()
-            if status != "ok":
-                raise value
-            self._value = value
-        self._done = True
-        return self._value
+            self._got += 1
+        status, value, self.timing = self._early.pop(k)
+        if status != "ok":
+            raise value
+        return value
 
     def close(self) -> None:
-        """Kill the child unless it has delivered (idempotent)."""
+        """Kill the child (idempotent)."""
         if self._proc is None:
             return
         if self._proc.is_alive():
             self._proc.kill()
         self._proc.join()
-        self._conn.close()
+        self._jobs.close()
+        self._results.close()
 
     def __enter__(self):
         return self
@@ -185,24 +195,79 @@ class Forked:
         self.close()
 
 
-def _forked_main(conn, parent, fn, args):
+class Forked:
+    """``fn(*args)`` computed in a forked child process while the caller goes on with other work
+    (on a second core: SWFG's curvature beside its partition, :func:`swfg.pipeline.extract`),
+    or only so that the memory the work leaves behind goes with the child (fast_simplification's,
+    :func:`swfg.coarse.coarse_mesh`): a :class:`Worker` with one job, started at once. In a
+    daemonic process the work is done in :meth:`result` instead.
+
+    Use as a context manager: leaving it before :meth:`result` kills the child. ``timing`` after
+    :meth:`result`: the child's own ``wall_s`` and ``cpu_s`` for ``fn``.
+    """
+
+    def __init__(self, fn, *args):
+        self._worker = Worker(fn, *args)
+        self._wait, self._done, self._value = self._worker.submit(), False, None
+
+    @property
+    def timing(self):
+        return self._worker.timing
+
+    @property
+    def _proc(self):
+        return self._worker._proc
+
+    def result(self):
+        """``fn(*args)``, waiting for the child; its exception is raised here."""
+        if not self._done:
+            try:
+                self._value = self._wait()
+            finally:
+                self._worker.close()  # it has delivered (or died): nothing more will come
+            self._done = True
+        return self._value
+
+    def close(self) -> None:
+        """Kill the child unless it has delivered (idempotent)."""
+        self._worker.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _worker_main(jobs, results, parent, fn, args):
     import pickle
+    import queue
+    import threading
     import traceback
 
     die_with(parent)
-    w0, c0 = time.perf_counter(), time.process_time()
-    try:
-        msg = ("ok", fn(*args))
-    except BaseException as exc:  # sent back as it is when it pickles, else as its traceback
+    todo = queue.SimpleQueue()
+
+    def read():  # every job as soon as it is sent, so the parent's send never waits for us
         try:
-            pickle.dumps(exc)
-            msg = ("error", exc)
-        except Exception:
-            msg = ("error", RuntimeError(traceback.format_exc()))
-    timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
-    try:
-        conn.send((*msg, timing))
-    except OSError:  # the parent went away
-        pass
-    finally:
-        conn.close()
+            while True:
+                todo.put(jobs.recv())
+        except (EOFError, OSError):
+            todo.put(None)
+
+    threading.Thread(target=read, daemon=True).start()
+    while (job := todo.get()) is not None:
+        w0, c0 = time.perf_counter(), time.process_time()
+        try:
+            msg = ("ok", fn(*args, *job))
+        except BaseException as exc:  # sent back as it is when it pickles, else as its traceback
+            try:
+                pickle.dumps(exc)
+                msg = ("error", exc)
+            except Exception:
+                msg = ("error", RuntimeError(traceback.format_exc()))
+        timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
+        try:
+            results.send((*msg, timing))
+        except OSError:  # the parent went away
+            return

@@ -175,49 +175,80 @@ def grid(params: SearchParams, n_components: int, m: int) -> range:
     return range(min(params.n0 + extra, n_max), n_max + 1, params.step)
 
 
-def search(build, objective, params: SearchParams, ns, say=None):
+def inline(objective):
+    """:func:`search`'s ``score`` for an objective computed in this process, when waited for:
+    ``objective(candidate) -> float``."""
+    return lambda cand: (lambda: (float(objective(cand)), cand))
+
+
+def search(build, score, params: SearchParams, ns, say=None, ahead: bool = False):
     """Fig. 6 on a coarse-to-fine schedule: build and score candidates, choose by :func:`choose`.
 
     Parameters
     ----------
     build : callable ``build(n, warm_start) -> Candidate`` (``warm_start``: the raw labels of
         the largest smaller n built so far, or None)
-    objective : callable ``objective(candidate) -> float`` (lower is better; inf for N.A.)
+    score : callable ``score(candidate) -> wait``, ``wait() -> (value, candidate)``: the
+        objective (lower is better; inf for N.A.) and the candidate as scoring completed it
+        (which may add its curves); :func:`inline` for an objective computed when waited for
     params : SearchParams (``tol``, ``coarse``, ``patience``, ``objective`` for messages)
     ns : the proxy counts, increasing (:func:`grid`)
     say : optional ``say(message)`` after every n
+    ahead : the scores are computed elsewhere (another process): build each coarse candidate
+        before waiting for the previous one's score, so both run at once. When that score
+        settles the search, the candidate built ahead is dropped: the same candidates are
+        scored, the same n chosen
 
     Returns
     -------
     chosen : Candidate of the chosen n (the first n when every value is N.A.)
     curve : list of (n, value) for every n tried, in increasing n
-    spent : ``{stage: seconds}`` summed over the stages of every candidate built
+    spent : ``{stage: seconds}`` summed over the stages of every candidate scored
     """
     ns = list(ns)
     if not ns:
         raise ValueError("nothing to search: no proxy count in range")
-    built, value, spent = {}, {}, {}
+    built, value, spent, waiting = {}, {}, {}, {}
 
-    def visit(i):
+    def visit(i):  # build here, score (maybe elsewhere)
         lower = [j for j in built if j < i]
-        cand = build(ns[i], built[max(lower)].raw if lower else None)
-        for k, t in cand.stages.items():
+        built[i] = build(ns[i], built[max(lower)].raw if lower else None)
+        waiting[i] = score(built[i])
+
+    def resolve(i):
+        value[i], built[i] = waiting.pop(i)()
+        for k, t in built[i].stages.items():
             spent[k] = spent.get(k, 0.0) + t
-        built[i], value[i] = cand, float(objective(cand))
         if say:
-            say(f"search: n = {ns[i]}: {len(cand.curves)} curves, {params.label} {value[i]:.5g}"
+            say(f"search: n = {ns[i]}: {len(built[i].curves)} curves, {params.label} {value[i]:.5g}"
                 if np.isfinite(value[i]) else f"search: n = {ns[i]}: N.A.")
 
-    coarse = list(range(0, len(ns), params.coarse))
+    coarse, scored, pending = list(range(0, len(ns), params.coarse)), [], None
     for i in progress.bar(coarse, "patch-count search (coarse pass; stops when settled)"):
         visit(i)
-        if settled([value[j] for j in coarse if j <= i], params.tol, params.patience):
+        if ahead:  # score the previous candidate while this one was built
+            i, pending = pending, i
+            if i is None:
+                continue
+        resolve(i)
+        scored.append(value[i])
+        if settled(scored, params.tol, params.patience):
+            if pending is not None:  # built ahead, not needed
+                del built[pending], waiting[pending]
+                pending = None
             break
+    if pending is not None:  # the grid's last coarse point
+        resolve(pending)
     # fine pass: the grid points between the coarse choice and the coarse point before it
     tried = sorted(value)
     c = tried[choose([value[j] for j in tried], params.tol) or 0]
-    for i in range(max(c - params.coarse + 1, 0), c):
+    fine = range(max(c - params.coarse + 1, 0), c)
+    for i in fine:
         visit(i)
+        if not ahead:
+            resolve(i)
+    for i in fine if ahead else ():
+        resolve(i)
     tried = sorted(value)
     pick = tried[choose([value[j] for j in tried], params.tol) or 0]
     return built[pick], [(ns[j], value[j]) for j in tried], spent

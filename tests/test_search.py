@@ -12,9 +12,10 @@ from swfg import search
 from swfg.search import Candidate, SearchParams
 
 
-def run(values, **kw):
+def run(values, ahead=False, **kw):
     """The search over n = 6, 9, ... whose objective at the i-th grid n is ``values[i]``;
-    (chosen n, curve, built) with ``built`` the (n, warm-start n) of every build in order."""
+    (chosen n, curve, built) with ``built`` the (n, warm-start n) of every build in order
+    (``ahead``: the search's schedule for scores computed elsewhere)."""
     built = []
 
     def build(n, warm):
@@ -25,7 +26,7 @@ def run(values, **kw):
     p = SearchParams(**{"n0": 6, "step": 3, "n_max": 6 + 3 * (len(values) - 1), **kw})
     ns = search.grid(p, 1, 10_000)
     by_n = dict(zip(ns, values))
-    chosen, curve, spent = search.search(build, lambda c: by_n[c.n], p, ns)
+    chosen, curve, spent = search.search(build, search.inline(lambda c: by_n[c.n]), p, ns, ahead=ahead)
     return chosen.n, curve, built
 
 
@@ -96,6 +97,25 @@ def test_coarse_pass_then_the_grid_points_below_its_choice():
     assert dict(built)[9] == 6 and dict(built)[12] == 9  # warm start: the largest smaller n built
     assert n == 12  # 1.01 is within 3 % of the best, 1.0
     assert [m for m, _ in curve] == [6, 9, 12, 15, 24, 33]  # the curve in increasing n
+
+
+@pytest.mark.parametrize("values, kw", [
+    ([10.0, 5.0, 3.0, 2.99, 2.985, 3.01, 1.0], {"tol": 0.02, "coarse": 1, "patience": 3}),  # settles
+    ([5.0, 4.0, 3.0, 2.0], {"tol": 0.01, "coarse": 1, "patience": 2}),  # the grid ends first
+    ([math.inf] * 4, {"coarse": 1, "patience": 2}),
+    ([5.0, 4.0, 1.01, 1.0, 1.0, 1.0, 1.02, 1.0, 1.0, 1.01, 1.0, 1.0, 0.995], {"coarse": 3, "patience": 2}),
+    ([5.0, 4.0, 1.01, 1.0, 1.0, 1.0, 1.02, 1.0, 1.0, 1.01], {"coarse": 3, "patience": 5}),  # odd tail
+])
+def test_building_ahead_scores_the_same_candidates(values, kw):
+    """With the scores computed elsewhere, each coarse candidate is built before the previous one
+    is scored: the same n and curve, the same warm starts, and at most one more build (the one
+    after the candidate that settled the search), never scored."""
+    n, curve, built = run(values, **kw)
+    n2, curve2, built2 = run(values, ahead=True, **kw)
+    assert (n2, curve2) == (n, curve)
+    extra = [b for b in built2 if b not in built]
+    assert len(extra) <= 1 and [b for b in built2 if b not in extra] == built
+    assert not extra or extra[0][0] not in dict(curve)
 
 
 def test_grid_clamps_to_components_and_faces():
