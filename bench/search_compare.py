@@ -5,7 +5,8 @@ Hausdorff (``swfg.evaluate.evaluate``, 10 samples per face) of the searched wire
 ``python -m bench.search_compare OUT.jsonl [standins|hexme ...]`` appends one JSON line per mesh;
 run it once with the old code first on ``PYTHONPATH`` and once with the new to compare, then
 ``python -m bench.search_compare --table BEFORE.jsonl AFTER.jsonl`` prints the markdown table.
-``SWFG_ONLY=gear,vase`` restricts the models, ``SWFG_PARAMS='{"search": {...}}'`` sets parameters. Meshes:
+``SWFG_ONLY=gear,vase`` restricts the models, ``SWFG_PARAMS='{"search": {...}}'`` sets parameters,
+``SWFG_WORKERS=1`` runs SWFG in one process (default 2, the CLI's ``swfg extract --workers``). Meshes:
 the 12 stand-ins (built once under ``$SWFG_MESH_CACHE``, default /tmp/swfg-bench-meshes) and the
 HexMe parts in ../shared/datasets/hexme at 20k triangles (skipped when absent).
 """
@@ -56,10 +57,10 @@ def hexme_meshes(n_triangles: int = 20_000):
 
 
 def timed(fn, *a, **k):
-    """(result, wall s, CPU s of this process)."""
-    w, c = time.perf_counter(), time.process_time()
+    """(extraction, wall s, CPU s of this process and the workers it waited for)."""
+    w = time.perf_counter()
     out = fn(*a, **k)
-    return out, time.perf_counter() - w, time.process_time() - c
+    return out, time.perf_counter() - w, out.wireframe.timing["measured"]["cpu_s"]
 
 
 def measure(name, V, F) -> dict:
@@ -67,15 +68,17 @@ def measure(name, V, F) -> dict:
     from swfg.methods import run
 
     entry = "swfg.pipeline:extract"
+    workers = int(os.environ.get("SWFG_WORKERS", "2"))
     run(entry, V, F, {"n_patches": 10})  # imports, numba kernels and caches warm before timing
     load = os.getloadavg()[0]
     extra = json.loads(os.environ.get("SWFG_PARAMS", "{}"))
-    ext, wall, cpu = timed(run, entry, V, F, extra)
+    ext, wall, cpu = timed(run, entry, V, F, extra, workers=workers)
     n = int(ext.n_proxies)
-    fixed, fwall, fcpu = timed(run, entry, V, F, {**extra, "n_patches": n})
+    fixed, fwall, fcpu = timed(run, entry, V, F, {**extra, "n_patches": n}, workers=workers)
     res = evaluate(V, F, ext.wireframe, samples_per_face=10, seed=0)
     curve = ext.search_curve or []
-    return {"name": name, "n_faces": int(len(F)), "search_wall_s": round(wall, 3), "search_cpu_s": round(cpu, 3),
+    return {"name": name, "n_faces": int(len(F)), "workers": workers,
+            "search_wall_s": round(wall, 3), "search_cpu_s": round(cpu, 3),
             "n_chosen": n, "n_patches": int(ext.labels.max()) + 1, "n_tried": len(curve),
             "fixed_wall_s": round(fwall, 3), "fixed_cpu_s": round(fcpu, 3),
             "H": res["hausdorff"], "rms": res["rms"], "status": res["status"], "load_avg_1min": round(load, 2),

@@ -26,7 +26,7 @@ from .spatial import morton_order
 # surface distance
 
 
-def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -> np.ndarray:
+def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, faces: bool = False):
     """Vertex + edge + face samples of a triangle mesh, MeshLab-style but seeded.
 
     All vertices are taken; the rest of the budget is split evenly between points spread
@@ -43,10 +43,13 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -
     spatial : list the same points in space-filling-curve order within each of the three
         blocks (vertices, edge samples, face samples; :func:`_spatial_groups`), instead of in
         vertex / edge / face id order
+    faces : also return a face each sample lies on (the same points either way)
 
     Returns
     -------
     P : (max(n_samples, n), 3) float64
+    face : (len(P),) int64, with ``faces``: a face of ``F`` that holds the sample (-1 for a
+        vertex no face uses)
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
@@ -67,6 +70,12 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -
 
     P = np.empty((len(V) + k_edge + k_face, 3))
     P[:len(V)] = V if vrank is None else V[vorder]
+    held = None
+    if faces:  # a face of each vertex (the last one listing it), of each edge, of each face sample
+        held = np.empty(len(P), dtype=np.int64)
+        vface = np.full(len(V), -1, dtype=np.int64)
+        vface[F.ravel()] = np.repeat(np.arange(len(F)), 3)
+        held[:len(V)] = vface if vrank is None else vface[vorder]
     # points are written block by block into P (10M samples at 1M faces: no 240 MB temporaries);
     # every element goes through the same floating-point operations as one whole-array
     # expression would, so the samples do not depend on the block size
@@ -78,6 +87,10 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -
         t = rng.random(k_edge)[:, None]
         if vrank is not None:
             i, t = _spatial_groups(i, vrank[E[:, 0]], (i, t))
+        if faces:
+            eface = np.empty(len(key), dtype=np.int64)
+            eface[np.searchsorted(key, e[:, 0] * len(V) + e[:, 1])] = np.repeat(np.arange(len(F)), 3)
+            held[len(V):len(V) + k_edge] = eface[i]
         a, b = E[i, 0], E[i, 1]
         for s0, s1, out in _blocks(P, len(V), k_edge):
             np.multiply(V[a[s0:s1]], 1 - t[s0:s1], out=out)
@@ -89,13 +102,15 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False) -
         r1, r2 = np.sqrt(rng.random(k_face))[:, None], rng.random(k_face)[:, None]
         if vrank is not None:
             i, r1, r2 = _spatial_groups(i, vrank[F[:, 0]], (i, r1, r2))
+        if faces:
+            held[len(V) + k_edge:] = i
         f = F[i]
         for s0, s1, out in _blocks(P, len(V) + k_edge, k_face):
             q1, q2 = r1[s0:s1], r2[s0:s1]
             np.multiply(V[f[s0:s1, 0]], 1 - q1, out=out)
             out += V[f[s0:s1, 1]] * (q1 * (1 - q2))
             out += V[f[s0:s1, 2]] * (q1 * q2)
-    return P
+    return (P, held) if faces else P
 
 
 def _spatial_groups(g, rank, arrays):

@@ -148,52 +148,6 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
     return chains, stats
 
 
-def wireframe_curves(topo, curv, labels, p: SWFGParams, stages: dict):
-    """Boundary straightening (optional) + features + merge on smoothed patch labels.
-
-    With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
-    **in place**, so the caller's labels (saved and drawn as the patches) stay the partition the
-    curves are the cut of.
-
-    Returns
-    -------
-    curves : list of Curve with sharp flags and stages
-    stats : the provenance of the curves, one count per step and reason (the ablation reads
-        these names): crest lines ``n_crest_lines`` traced → ``n_crest_invalid`` (not mesh-edge
-        paths) and ``n_crest_removed_beta`` removed → ``n_crest_kept``; extensions
-        ``n_extensions_tried`` → ``n_extensions_joined`` / ``n_extensions_dropped`` (length cap);
-        near-duplicate removal of the kept chains (:func:`swfg.merge.remove_near_duplicates`):
-        ``dup_dropped_near_boundary``, ``dup_dropped_near_crest``, ``dup_dropped_all_runs``
-        (summing to ``n_chains_dropped``), ``dup_chains_kept``, ``n_duplicate_runs``,
-        ``n_reconnections``, at ``dup_tol_used``; ``n_corners``; the straightening's counts
-        (``straighten_*``, when on); ``boundary_jaggedness`` (median over non-sharp boundary
-        curves, :func:`swfg.straighten.boundary_jaggedness`). The final curves per stage are
-        ``by_stage`` / ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step
-        removes curves: there is no minimum-length filter in SWFG's merge.
-    """
-    stats = {}
-    if p.boundaries.straighten:
-        t0 = time.perf_counter()
-        new, st = straighten_boundaries(topo, labels, band=p.boundaries.band * topo.diagonal,
-                                        sharp_angle_deg=p.sharp_angle_deg)
-        labels[:] = new
-        stats.update(st)
-        stages["straighten_s"] = time.perf_counter() - t0
-    chains, st = features(topo, curv, labels, p, stages)
-    stats.update(st)
-    t0 = time.perf_counter()
-    tol = p.merge.tolerance(topo)
-    res = merge_wireframe(topo, labels, chains, tol=tol, min_run=p.merge.dup_min_run * tol,
-                          corner_angle=p.merge.corner_angle_deg,
-                          corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals,
-                          tol_sharp=p.merge.tolerance_sharp(topo), sharp_angle_deg=p.sharp_angle_deg)
-    classify_sharp(res.curves, topo, p.sharp_angle_deg)
-    stages["merge_s"] = time.perf_counter() - t0
-    stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
-    stats.update(boundary_jaggedness(res.curves, topo.V))
-    return res.curves, stats
-
-
 def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     """SWFG's patches for ``n`` VSA proxies (warm-started from ``warm_start`` raw labels), Alg. 1
     smoothing included: a Candidate without curves yet (:func:`complete`). Its stats say what each
@@ -212,12 +166,59 @@ def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=[], stats=steps, stages=stages)
 
 
+def with_features(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+    """``cand`` (:func:`partition`) with its feature chains (``cand.chains``, :func:`features`),
+    after the optional boundary straightening: the part of :func:`complete` before the merge.
+
+    With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
+    **in place**, so the labels saved and drawn as the patches stay the partition the curves
+    are the cut of.
+    """
+    if p.boundaries.straighten:
+        t0 = time.perf_counter()
+        new, st = straighten_boundaries(topo, cand.labels, band=p.boundaries.band * topo.diagonal,
+                                        sharp_angle_deg=p.sharp_angle_deg)
+        cand.labels[:] = new
+        cand.stats.update(st)
+        cand.stages["straighten_s"] = time.perf_counter() - t0
+    cand.chains, st = features(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
+    cand.stats.update(st)
+    return cand
+
+
 def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its curves (:func:`wireframe_curves`) and their stats,
-    completed in place and returned. ``curv``: the mesh's Curvature, or a callable returning it,
-    called only now (a curvature computed alongside the patches, :func:`extract`)."""
-    cand.curves, stats = wireframe_curves(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
-    cand.stats.update(stats)
+    """``cand`` (:func:`partition`) with its curves: its features (:func:`with_features`, unless
+    done) merged into one wireframe graph with sharp flags; completed in place and returned.
+    ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
+    computed alongside the patches, :func:`extract`).
+
+    ``cand.stats`` gains the provenance of the curves, one count per step and reason (the
+    ablation reads these names): crest lines ``n_crest_lines`` traced → ``n_crest_invalid`` (not
+    mesh-edge paths) and ``n_crest_removed_beta`` removed → ``n_crest_kept``; extensions
+    ``n_extensions_tried`` → ``n_extensions_joined`` / ``n_extensions_dropped`` (length cap);
+    near-duplicate removal of the kept chains (:func:`swfg.merge.remove_near_duplicates`):
+    ``dup_dropped_near_boundary``, ``dup_dropped_near_crest``, ``dup_dropped_all_runs`` (summing
+    to ``n_chains_dropped``), ``dup_chains_kept``, ``n_duplicate_runs``, ``n_reconnections``, at
+    ``dup_tol_used``; ``n_corners``; the straightening's counts (``straighten_*``, when on);
+    ``boundary_jaggedness`` (median over non-sharp boundary curves,
+    :func:`swfg.straighten.boundary_jaggedness`). The final curves per stage are ``by_stage`` /
+    ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step removes curves:
+    there is no minimum-length filter in SWFG's merge.
+    """
+    if cand.chains is None:
+        with_features(topo, curv, p, cand)
+    curv = curv() if callable(curv) else curv
+    t0 = time.perf_counter()
+    tol = p.merge.tolerance(topo)
+    res = merge_wireframe(topo, cand.labels, cand.chains, tol=tol, min_run=p.merge.dup_min_run * tol,
+                          corner_angle=p.merge.corner_angle_deg,
+                          corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals,
+                          tol_sharp=p.merge.tolerance_sharp(topo), sharp_angle_deg=p.sharp_angle_deg)
+    classify_sharp(res.curves, topo, p.sharp_angle_deg)
+    cand.stages["merge_s"] = time.perf_counter() - t0
+    cand.stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
+    cand.stats.update(boundary_jaggedness(res.curves, topo.V))
+    cand.curves, cand.chains = res.curves, None
     return cand
 
 
@@ -235,9 +236,10 @@ def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
-    proxy). With ``workers`` 2 each candidate's curves and objective are computed in a forked
-    worker while the next candidate's patches are computed here (the same candidates and
-    values, :func:`swfg.search.search`'s ``ahead``).
+    proxy). With ``workers`` 2 each candidate's merge and objective are computed in a forked
+    worker while the next candidate's patches and features are computed here (about equal
+    halves on the stand-ins' proxy meshes; the same candidates and values,
+    :func:`swfg.search.search`'s ``ahead``).
 
     Returns
     -------
@@ -257,8 +259,8 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
-        chosen, curve, _ = search_mod.search(lambda n, warm: partition(ts, p, n, warm), scorer.submit, s, ns, say,
-                                             ahead=scorer.forked)
+        chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
+                                             scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
 
 

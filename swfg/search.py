@@ -124,6 +124,8 @@ class Candidate:
     curves : list of swfg.wireframe.Curve, sharp flags set
     stats : counts of the feature and merge steps
     stages : wall time of each stage that built it, ``{name_s: seconds}``
+    chains : the feature chains (``swfg.merge.Chain``) while the candidate is between its
+        features and their merge into ``curves`` (:func:`swfg.pipeline.complete`), else None
     """
 
     n: int
@@ -132,6 +134,7 @@ class Candidate:
     curves: list
     stats: dict
     stages: dict = field(default_factory=dict)
+    chains: list | None = None
 
 
 # --------------------------------------------------------------------------------------------
@@ -195,9 +198,9 @@ def search(build, score, params: SearchParams, ns, say=None, ahead: bool = False
     ns : the proxy counts, increasing (:func:`grid`)
     say : optional ``say(message)`` after every n
     ahead : the scores are computed elsewhere (another process): build each coarse candidate
-        before waiting for the previous one's score, so both run at once. When that score
-        settles the search, the candidate built ahead is dropped: the same candidates are
-        scored, the same n chosen
+        while the previous one is scored, so both run at once. When that score settles the
+        search, the candidate built ahead is dropped unscored: the same candidates are scored,
+        the same n chosen
 
     Returns
     -------
@@ -208,11 +211,13 @@ def search(build, score, params: SearchParams, ns, say=None, ahead: bool = False
     ns = list(ns)
     if not ns:
         raise ValueError("nothing to search: no proxy count in range")
-    built, value, spent, waiting = {}, {}, {}, {}
+    built, value, spent, waiting, scored = {}, {}, {}, {}, []
 
-    def visit(i):  # build here, score (maybe elsewhere)
+    def make(i):  # always here: its warm start is the candidate built before
         lower = [j for j in built if j < i]
         built[i] = build(ns[i], built[max(lower)].raw if lower else None)
+
+    def submit(i):
         waiting[i] = score(built[i])
 
     def resolve(i):
@@ -223,28 +228,33 @@ def search(build, score, params: SearchParams, ns, say=None, ahead: bool = False
             say(f"search: n = {ns[i]}: {len(built[i].curves)} curves, {params.label} {value[i]:.5g}"
                 if np.isfinite(value[i]) else f"search: n = {ns[i]}: N.A.")
 
-    coarse, scored, pending = list(range(0, len(ns), params.coarse)), [], None
-    for i in progress.bar(coarse, "patch-count search (coarse pass; stops when settled)"):
-        visit(i)
-        if ahead:  # score the previous candidate while this one was built
-            i, pending = pending, i
-            if i is None:
-                continue
+    def settles(i):  # the coarse value of i stops the coarse pass
         resolve(i)
         scored.append(value[i])
-        if settled(scored, params.tol, params.patience):
-            if pending is not None:  # built ahead, not needed
-                del built[pending], waiting[pending]
-                pending = None
+        return settled(scored, params.tol, params.patience)
+
+    pending = None  # ahead: the coarse candidate being scored while the next one is built
+    for i in progress.bar(range(0, len(ns), params.coarse), "patch-count search (coarse pass; stops when settled)"):
+        make(i)
+        if pending is not None:
+            stop, pending = settles(pending), None
+            if stop:  # built ahead, not needed: dropped unscored
+                del built[i]
+                break
+        submit(i)
+        if ahead:
+            pending = i
+        elif settles(i):
             break
     if pending is not None:  # the grid's last coarse point
-        resolve(pending)
+        settles(pending)
     # fine pass: the grid points between the coarse choice and the coarse point before it
     tried = sorted(value)
     c = tried[choose([value[j] for j in tried], params.tol) or 0]
     fine = range(max(c - params.coarse + 1, 0), c)
     for i in fine:
-        visit(i)
+        make(i)
+        submit(i)
         if not ahead:
             resolve(i)
     for i in fine if ahead else ():
@@ -322,17 +332,25 @@ def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face:
         # the argument order of swfg.evaluate.evaluate: each direction's samples are seeded by
         # their position, so the swapped order measured other samples (0.0035311 vs 0.0035349)
         return hausdorff(V, F, rec.V, rec.F, samples_per_face=samples_per_face, seed=seed, quantile=quantile,
-                         cache=cache)
+                         cache=cache, neighbors=topo.face_neighbors)
 
     return objective
 
 
 def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: float = 1.0,
-              cache: dict | None = None) -> float:
+              cache: dict | None = None, neighbors=None) -> float:
     """Symmetric Hausdorff distance of two meshes on the samples of
     :func:`swfg.metrics.surface_distance` (same count, same seeds, the same libigl distances:
     :func:`swfg.metrics.point_sq_distances`), or a quantile of the pooled distances; no sample
     cap, and everything in this process (the search's proxy meshes are small).
+
+    With ``neighbors`` and meshes of the same face count (a reconstruction keeps the faces of
+    its mesh, in order), most samples skip the AABB query: the distance from a sample on face f
+    to the other mesh's face f and that face's neighbours (:func:`swfg.closest.near_faces_sq`) is
+    an upper bound, equal to the exact distance for ~97 % of the samples of the stand-ins'
+    candidates; the exact distance is queried only, largest bounds first, until every sample
+    left has a bound below the order statistics the quantile reads. The rest count as 0, which
+    cannot change those order statistics, so the value is the same to the last bit.
 
     Parameters
     ----------
@@ -345,6 +363,8 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     cache : optional dict kept between calls with the same ``(Va, Fa)``: A's samples and AABB
         tree are made once (the search compares every candidate with the same proxy mesh;
         same distances, ~9 ms less per candidate at 5,000 faces)
+    neighbors : optional (m, 3) int face neighbours of ``Fa`` (-1: none), the triangles of the
+        bound besides the sample's own face
 
     Returns
     -------
@@ -355,11 +375,40 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     n = sample_count(len(Fa), len(Fb), samples_per_face, max_samples=None)
     cache = {} if cache is None else cache
     if cache.get("n") != n:
-        cache.update(n=n, Pa=sample_surface(Va, Fa, n, seed), tree=aabb_tree(Va, Fa))
-    Pa, tree = cache["Pa"], cache["tree"]
-    da = point_sq_distances(Pa, Vb, Fb)
-    db = point_sq_distances(sample_surface(Vb, Fb, n, seed + 1), Va, Fa, tree)
-    d = np.sqrt(np.concatenate([da, db]))
+        Pa, fa = sample_surface(Va, Fa, n, seed, faces=True)
+        cache.update(n=n, Pa=Pa, fa=fa, tree=aabb_tree(Va, Fa))
+    Pa, fa, tree = cache["Pa"], cache["fa"], cache["tree"]
+    Pb, fb = sample_surface(Vb, Fb, n, seed + 1, faces=True)
+    if neighbors is None or len(Fa) != len(Fb):
+        d = np.sqrt(np.concatenate([point_sq_distances(Pa, Vb, Fb), point_sq_distances(Pb, Va, Fa, tree)]))
+        return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
+    from .closest import near_faces_sq
+
+    Fa, Fb = np.ascontiguousarray(Fa, dtype=np.int64), np.ascontiguousarray(Fb, dtype=np.int64)
+    nb = np.ascontiguousarray(neighbors, dtype=np.int64)
+    bound = np.sqrt(np.concatenate([near_faces_sq(Pa, np.asarray(Vb, dtype=np.float64), Fb, fa, nb),
+                                    near_faces_sq(Pb, np.asarray(Va, dtype=np.float64), Fa, fb, nb)]))
+    bound = np.where(np.isnan(bound), np.inf, bound * (1 + 1e-9) + 1e-15)  # beyond either's rounding
+    N = len(bound)
+    # the largest values the quantile reads: those from its virtual index q (N - 1) up, two more
+    # in case numpy's own arithmetic for that index rounds to the other side of an integer
+    top = min(N, N - int(np.floor(min(quantile, 1.0) * (N - 1))) + 2)
+    order = np.argsort(-bound, kind="stable")
+    d = np.zeros(N)
+    tree_b, done, upto = None, 0, min(N, max(4 * top, 256))
+    while True:
+        new = order[done:upto]
+        ia, ib = new[new < len(Pa)], new[new >= len(Pa)]
+        if len(ia):
+            tree_b = aabb_tree(Vb, Fb) if tree_b is None else tree_b
+            d[ia] = np.sqrt(point_sq_distances(Pa[ia], Vb, Fb, tree_b))
+        if len(ib):
+            d[ib] = np.sqrt(point_sq_distances(Pb[ib - len(Pa)], Va, Fa, tree))
+        done = upto
+        kth = np.partition(d[order[:done]], done - top)[done - top]  # top-th largest measured
+        if done == N or bound[order[done]] <= kth:
+            break
+        upto = min(N, 2 * done)
     return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
 
 

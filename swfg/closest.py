@@ -1,0 +1,82 @@
+"""Distances from points to given triangles, in numba (a module of its own: :mod:`swfg.metrics`,
+which evaluation processes import without numba, does not import it).
+
+The search's objective (:func:`swfg.search.hausdorff`) compares a mesh with a surface on the same
+faces: the nearest point of the other surface is almost always on the same face or a neighbour,
+so the distance to those few triangles is an upper bound that is the exact distance for most
+samples, and only the samples whose bound could reach the quantile need the exact AABB query.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _dot(x, y):
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+@njit(cache=True, inline="always")
+def _sub(x, y):
+    return (x[0] - y[0], x[1] - y[1], x[2] - y[2])
+
+
+@njit(cache=True, inline="always")
+def _along(x, d, t):  # x + t d
+    return (x[0] + t * d[0], x[1] + t * d[1], x[2] + t * d[2])
+
+
+@njit(cache=True, error_model="numpy")  # 0 / 0 on a degenerate triangle: NaN, not an exception
+def _point_triangle_sq(p, a, b, c):
+    """Squared distance from ``p`` to the triangle ``abc`` (3-tuples): the closest point by its
+    Voronoi region (Ericson, Real-Time Collision Detection, §5.1.5); the nearest corner when the
+    triangle is degenerate (still an upper bound)."""
+    ab, ac, ap = _sub(b, a), _sub(c, a), _sub(p, a)
+    d1, d2 = _dot(ab, ap), _dot(ac, ap)
+    bp, cp = _sub(p, b), _sub(p, c)
+    d3, d4 = _dot(ab, bp), _dot(ac, bp)
+    d5, d6 = _dot(ab, cp), _dot(ac, cp)
+    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
+    if d1 <= 0.0 and d2 <= 0.0:
+        q = a
+    elif d3 >= 0.0 and d4 <= d3:
+        q = b
+    elif vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        q = _along(a, ab, d1 / (d1 - d3))
+    elif d6 >= 0.0 and d5 <= d6:
+        q = c
+    elif vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        q = _along(a, ac, d2 / (d2 - d6))
+    elif va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        q = _along(b, _sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)))
+    else:
+        s = 1.0 / (va + vb + vc)
+        q = _along(_along(a, ab, vb * s), ac, vc * s)
+    r = _sub(p, q)
+    d = _dot(r, r)
+    if not np.isfinite(d):  # a degenerate triangle (0 / 0): its nearest corner
+        d = min(_dot(ap, ap), _dot(bp, bp), _dot(cp, cp))
+    return d
+
+
+@njit(cache=True, error_model="numpy")
+def near_faces_sq(P, V, F, face, neighbors):
+    """(k,) squared distance from each point ``P[i]`` to the nearest of the triangle
+    ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none); inf when
+    ``face[i]`` is -1. An upper bound of the squared distance to the surface ``(V, F)``."""
+    out = np.full(len(P), np.inf)
+    for i in range(len(P)):
+        f = face[i]
+        if f < 0:
+            continue
+        p = (P[i, 0], P[i, 1], P[i, 2])
+        best = np.inf
+        for j in range(-1, neighbors.shape[1]):
+            g = f if j < 0 else neighbors[f, j]
+            if g >= 0:
+                a, b, c = F[g, 0], F[g, 1], F[g, 2]
+                best = min(best, _point_triangle_sq(p, (V[a, 0], V[a, 1], V[a, 2]), (V[b, 0], V[b, 1], V[b, 2]),
+                                                    (V[c, 0], V[c, 1], V[c, 2])))
+        out[i] = best
+    return out
