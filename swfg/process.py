@@ -155,7 +155,13 @@ class Worker:
         if not self.forked:
             return partial(self._in_place, job)
         k, self._sent = self._sent, self._sent + 1
-        self._jobs.send(job)
+        # never write to a child that has exited: after gmsh.initialize (which resets SIGPIPE to
+        # its default) that would end this process silently; its result then says it died
+        if self._proc.is_alive():
+            try:
+                self._jobs.send(job)
+            except OSError:  # it exited just now
+                pass
         return partial(self._result, k)
 
     def _in_place(self, job):

@@ -266,6 +266,48 @@ def test_forked_returns_the_result_and_raises_the_childs_error():
         bg.result()
 
 
+def _scaled(a, k):
+    if k < 0:
+        raise ValueError(f"negative {k}")
+    return a * k
+
+
+def test_worker_answers_jobs_in_order_without_blocking_on_big_messages():
+    """Several 8 MB jobs sent before any result is asked for: the child reads them as they come
+    (a pipe holds ~64 KB), so neither side waits on the other; each result is its own job's."""
+    import numpy as np
+
+    a = np.arange(1_000_000, dtype=np.float64)  # inherited by fork
+    with process.Worker(_scaled, a) as w:
+        assert w.forked
+        waits = [w.submit(k) for k in range(4)] + [w.submit(-1), w.submit(5)]
+        assert np.array_equal(waits[2](), 2 * a) and np.array_equal(waits[0](), 0 * a)  # any order
+        with pytest.raises(ValueError, match="negative -1"):
+            waits[4]()
+        assert np.array_equal(waits[5](), 5 * a) and np.array_equal(waits[3](), 3 * a)
+        assert w.timing["wall_s"] >= 0
+    with process.Worker(_scaled, a, fork=False) as w:  # in place, when waited for
+        assert not w.forked and np.array_equal(w.submit(2)(), 2 * a)
+
+
+def test_worker_that_died_is_reported_and_never_written_to():
+    """A job for a dead child raises "died" at its wait, and submitting it does not write to the
+    dead pipe, which with SIGPIPE at its default (as after gmsh.initialize) would end this
+    process."""
+    import signal
+
+    old = signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    try:
+        with process.Worker(_square) as w:
+            w._proc.kill()
+            w._proc.join()
+            wait = w.submit(3)
+            with pytest.raises(RuntimeError, match="died"):
+                wait()
+    finally:
+        signal.signal(signal.SIGPIPE, old)
+
+
 def test_forked_child_is_killed_when_the_block_is_left():
     t0 = time.perf_counter()
     with process.Forked(_spin, 0) as bg:
