@@ -6,8 +6,11 @@ wireframe (``swfg.evaluate.evaluate``, 10 samples per face), so a faster search 
 being as good (``bench/search_compare.py`` writes the same per-mesh record for before/after
 tables).
 
-Times are wall (the bars) and CPU of this process (steadier on a shared machine; the load
-average is recorded beside each model). One process for all models, numba kernels warmed first.
+SWFG runs as ``swfg extract`` runs it, with two workers (``SWFG_WORKERS=1``: in one process, as a
+workflow job with one thread), both the search and the fixed n. Times are wall (the bars) and CPU
+of this process and the workers it waited for (with two workers the CPU exceeds the wall; the
+load average is recorded beside each model). One process for all models, numba kernels warmed
+first.
 
 Memory (issue 14 item 3): peak RSS of one SWFG extraction job with the search at ≥ 60k triangles
 (the stand-ins of that size), measured as the workflow's extract job runs it — a fresh interpreter
@@ -87,8 +90,8 @@ def run() -> dict:
         r.update(paper_s=paper, ratio_to_fixed_wall=round(r["search_wall_s"] / r["fixed_wall_s"], 2),
                  ratio_to_fixed_cpu=round(r["search_cpu_s"] / r["fixed_cpu_s"], 2))
         models.append(r)
-        # wall (the bars) and CPU: on a loaded machine the wall time is the load's, while the CPU
-        # time of this single-threaded work is what an idle machine's wall time would be
+        # wall (the bars) and CPU (both workers): on a loaded machine the wall time is the load's,
+        # while the CPU time bounds what an idle machine's wall time would be
         for clock in ("wall", "cpu"):
             t = r[f"search_{clock}_s"]
             if paper is not None:

@@ -100,13 +100,37 @@ def normal_variance(topo: Topology, labels, faces=None) -> np.ndarray:
     ``q_bar`` their plain (unweighted, as in Eq. 2) mean. With ``faces``, ``labels`` label only
     those faces (a part of the mesh)."""
     labels = np.asarray(labels, dtype=np.int64)
-    k = int(labels.max()) + 1
     q = topo.face_normals if faces is None else topo.face_normals[faces]
-    cnt = np.bincount(labels, minlength=k).astype(float)
-    qbar = np.stack([np.bincount(labels, weights=q[:, c], minlength=k) for c in range(3)], axis=1)
-    qbar /= cnt[:, None]
-    sq = np.bincount(labels, weights=np.einsum("ij,ij->i", q, q), minlength=k) / cnt
-    return np.maximum(sq - np.einsum("ij,ij->i", qbar, qbar), 0.0)
+    return _normal_variance(labels, np.ascontiguousarray(q, dtype=np.float64), int(labels.max()) + 1)
+
+
+@njit(cache=True, inline="always")
+def _dot3(x, y):
+    """``x · y`` for 3-vectors in the order of ``np.einsum("ij,ij->i")`` and
+    ``np.einsum("ij,ikj->ik")`` (numpy 2.4: the first and third products, then the second), so
+    the kernels here give the bits of the numpy expressions they replace."""
+    return (x[0] * y[0] + x[2] * y[2]) + x[1] * y[1]
+
+
+@njit(cache=True)
+def _normal_variance(labels, q, k):
+    """:func:`normal_variance`'s sums in one pass, in face order (the additions of ``np.bincount``
+    with weights, so the same bits; the separation calls it twice per split, ~50 splits per search
+    candidate, where numpy's seven calls cost ~0.1 ms each time)."""
+    cnt, qbar, sq = np.zeros(k), np.zeros((k, 3)), np.zeros(k)
+    for i in range(len(labels)):
+        r = labels[i]
+        cnt[r] += 1.0
+        qbar[r, 0] += q[i, 0]
+        qbar[r, 1] += q[i, 1]
+        qbar[r, 2] += q[i, 2]
+        sq[r] += _dot3(q[i], q[i])
+    out = np.empty(k)
+    for r in range(k):
+        a, b, c = qbar[r, 0] / cnt[r], qbar[r, 1] / cnt[r], qbar[r, 2] / cnt[r]
+        d = sq[r] / cnt[r] - ((a * a + c * c) + b * b)  # _dot3's order
+        out[r] = d if (d > 0.0 or d != d) else 0.0  # np.maximum(d, 0): NaN stays NaN
+    return out
 
 
 def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10,
@@ -281,7 +305,7 @@ def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, 
         for f in active:
             own = labels[f]
             a = A[f]
-            oc = a * (2.0 - 2.0 * (nbar[f, 0] * P[own, 0] + nbar[f, 1] * P[own, 1] + nbar[f, 2] * P[own, 2]))
+            oc = a * (2.0 - 2.0 * _dot3(nbar[f], P[own]))
             bc, bj, n_own, odd = np.inf, -1, 0, -1
             for k in range(3):
                 q = nl[f, k]
@@ -292,7 +316,7 @@ def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, 
                     odd = k
                 if q < 0:
                     continue
-                cost = a * (2.0 - 2.0 * (nbar[f, 0] * P[q, 0] + nbar[f, 1] * P[q, 1] + nbar[f, 2] * P[q, 2]))
+                cost = a * (2.0 - 2.0 * _dot3(nbar[f], P[q]))
                 if cost < bc:
                     bc, bj = cost, k
             if bj < 0 or not oc - bc > 1e-12 * a:
