@@ -100,15 +100,15 @@ def _mesh_edge_paths(topo, chains) -> np.ndarray:
     return np.bincount(owner, weights=bad, minlength=len(chains)) == 0
 
 
-def features(topo, curv, labels, p: SWFGParams, stages: dict):
-    """Crest lines of the patch interiors, β-filtered, with joined extensions, as merge chains.
+def traced_lines(topo, curv, labels, p: SWFGParams, stages: dict):
+    """The crest lines of the patch interiors that are mesh-edge paths (§3.3.2; ``crest_s``).
 
     Returns
     -------
-    chains : list of :class:`swfg.merge.Chain`
-    stats : counts of each step
+    lines : list of :class:`swfg.crest.CrestLine`
+    n_invalid : lines traced but dropped for not following mesh edges
+    on_boundary : (n_edges,) bool, the patch-boundary edges (:func:`swfg.merge.patch_boundary_mask`)
     """
-    diag = topo.diagonal
     t0 = time.perf_counter()
     on_boundary = patch_boundary_mask(topo, labels)
     strip = on_boundary[topo.face_edges].any(axis=1)
@@ -116,8 +116,21 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
     if p.features.kinds:  # empty: the crest-line stage is off
         lines = [c for c in crest_lines(topo, curv, faces=~strip, kinds=p.features.kinds) if len(c.vertices) >= 2]
     valid = _mesh_edge_paths(topo, [c.vertices for c in lines])
-    n_invalid = int((~valid).sum())
-    lines = [c for c, ok in zip(lines, valid) if ok]
+    stages["crest_s"] = time.perf_counter() - t0
+    return [c for c, ok in zip(lines, valid) if ok], int((~valid).sum()), on_boundary
+
+
+def features(topo, curv, labels, p: SWFGParams, stages: dict, traced=None):
+    """Crest lines of the patch interiors (``traced``: :func:`traced_lines`'s, else traced
+    here), β-filtered, with joined extensions, as merge chains.
+
+    Returns
+    -------
+    chains : list of :class:`swfg.merge.Chain`
+    stats : counts of each step
+    """
+    diag = topo.diagonal
+    lines, n_invalid, on_boundary = traced_lines(topo, curv, labels, p, stages) if traced is None else traced
     t1 = time.perf_counter()
     kept = filter_beta_per_patch(topo, curv, labels, lines, p.features.beta_l_ref)
     t2 = time.perf_counter()
@@ -140,7 +153,7 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
         if e1 is not None:
             v, kind = np.r_[v, e1.vertices[1:]], np.r_[kind, np.full(len(e1.vertices) - 1, EXTENSION)]
         chains.append(Chain(vertices=v, edge_kind=kind, strength=c.rms_integral))
-    stages.update(crest_s=t1 - t0, filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
+    stages.update(filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
     stats = {"n_crest_lines": len(lines) + n_invalid, "n_crest_invalid": n_invalid,
              "n_crest_kept": len(kept), "n_crest_removed_beta": len(lines) - len(kept),
              "n_extensions_tried": len(exts), "n_extensions_joined": len(by_end),
@@ -166,9 +179,10 @@ def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=[], stats=steps, stages=stages)
 
 
-def with_features(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its feature chains (``cand.chains``, :func:`features`),
-    after the optional boundary straightening: the part of :func:`complete` before the merge.
+def with_lines(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+    """``cand`` (:func:`partition`) with its traced crest lines (``cand.lines``,
+    :func:`traced_lines`), after the optional boundary straightening: the part of
+    :func:`complete` that a search builds beside the partition (:func:`search_patches`).
 
     With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
     **in place**, so the labels saved and drawn as the patches stay the partition the curves
@@ -181,14 +195,14 @@ def with_features(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
         cand.labels[:] = new
         cand.stats.update(st)
         cand.stages["straighten_s"] = time.perf_counter() - t0
-    cand.chains, st = features(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
-    cand.stats.update(st)
+    cand.lines = traced_lines(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
     return cand
 
 
 def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its curves: its features (:func:`with_features`, unless
-    done) merged into one wireframe graph with sharp flags; completed in place and returned.
+    """``cand`` (:func:`partition`) with its curves: its crest lines (:func:`with_lines`, unless
+    done) β-filtered and extended (:func:`features`), merged into one wireframe graph with sharp
+    flags; completed in place and returned.
     ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
     computed alongside the patches, :func:`extract`).
 
@@ -205,12 +219,14 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step removes curves:
     there is no minimum-length filter in SWFG's merge.
     """
-    if cand.chains is None:
-        with_features(topo, curv, p, cand)
+    if cand.lines is None:
+        with_lines(topo, curv, p, cand)
     curv = curv() if callable(curv) else curv
+    chains, st = features(topo, curv, cand.labels, p, cand.stages, cand.lines)
+    cand.stats.update(st)
     t0 = time.perf_counter()
     tol = p.merge.tolerance(topo)
-    res = merge_wireframe(topo, cand.labels, cand.chains, tol=tol, min_run=p.merge.dup_min_run * tol,
+    res = merge_wireframe(topo, cand.labels, chains, tol=tol, min_run=p.merge.dup_min_run * tol,
                           corner_angle=p.merge.corner_angle_deg,
                           corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals,
                           tol_sharp=p.merge.tolerance_sharp(topo), sharp_angle_deg=p.sharp_angle_deg)
@@ -218,7 +234,7 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     cand.stages["merge_s"] = time.perf_counter() - t0
     cand.stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
     cand.stats.update(boundary_jaggedness(res.curves, topo.V))
-    cand.curves, cand.chains = res.curves, None
+    cand.curves, cand.lines = res.curves, None
     return cand
 
 
@@ -236,9 +252,9 @@ def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
-    proxy). With ``workers`` 2 each candidate's merge and objective are computed in a forked
-    worker while the next candidate's patches and features are computed here (about equal
-    halves on the stand-ins' proxy meshes; the same candidates and values,
+    proxy). With ``workers`` 2 each candidate's β filter, extensions, merge and objective are
+    computed in a forked worker while the next candidate's patches and crest lines are computed
+    here (about equal halves on the stand-ins' proxy meshes; the same candidates and values,
     :func:`swfg.search.search`'s ``ahead``).
 
     Returns
@@ -259,7 +275,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
-        chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
+        chosen, curve, _ = search_mod.search(lambda n, warm: with_lines(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
 

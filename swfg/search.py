@@ -124,8 +124,8 @@ class Candidate:
     curves : list of swfg.wireframe.Curve, sharp flags set
     stats : counts of the feature and merge steps
     stages : wall time of each stage that built it, ``{name_s: seconds}``
-    chains : the feature chains (``swfg.merge.Chain``) while the candidate is between its
-        features and their merge into ``curves`` (:func:`swfg.pipeline.complete`), else None
+    lines : the traced crest lines (and how many were dropped) while the candidate is between
+        tracing them and the rest of its features (:func:`swfg.pipeline.complete`), else None
     """
 
     n: int
@@ -134,7 +134,7 @@ class Candidate:
     curves: list
     stats: dict
     stages: dict = field(default_factory=dict)
-    chains: list | None = None
+    lines: tuple | None = None
 
 
 # --------------------------------------------------------------------------------------------
