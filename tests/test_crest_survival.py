@@ -15,7 +15,8 @@ from swfg.curvature import curvature
 from swfg.merge import invariant_violations
 from swfg.mesh import Topology, normalize, validate
 from swfg.params import from_dict
-from swfg.pipeline import SWFGParams, wireframe_curves
+from swfg.pipeline import SWFGParams, complete
+from swfg.search import Candidate
 
 
 def annulus_ridge(dr, r_in=0.05, r_out=0.35, r0=0.2, h=0.04, sigma=0.04):
@@ -58,6 +59,12 @@ def ring_case(dr, rings_out):
     return V, topo, curv, labels, r, r0, rb
 
 
+def wireframe_curves(topo, curv, labels):
+    """SWFG's features and merge on the patch ``labels``: (curves, stats)."""
+    cand = complete(topo, curv, SWFGParams(), Candidate(n=0, raw=labels, labels=labels, curves=[], stats={}))
+    return cand.curves, cand.stats
+
+
 def _length(V, curves):
     return sum(float(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum()) for c in curves)
 
@@ -66,7 +73,7 @@ def test_crest_line_inside_one_smooth_patch_survives_to_the_wireframe():
     # coarse (840 triangles, mean edge ~0.034): the nearest boundary, the patch's own, is 0.06 away
     V, topo, curv, labels, r, r0, rb = ring_case(0.03, 2)
     assert rb - r0 > 0.05
-    curves, stats = wireframe_curves(topo, curv, labels, SWFGParams(), {})
+    curves, stats = wireframe_curves(topo, curv, labels)
     assert invariant_violations(curves, topo) == []
     assert stats["dup_tol_used"] <= 0.02 + 1e-12  # bounded by the scoring τ
     ridge = [c for c in curves if c.stage == "crest" and np.abs(r[c.vertices] - r0).max() < 0.015]
@@ -82,7 +89,7 @@ def test_crest_line_on_a_patch_boundary_is_merged_into_it_not_kept_twice():
     # ridge, closer than the scoring τ: one curve there, the boundary
     V, topo, curv, labels, r, r0, rb = ring_case(0.005, 3)
     assert 0.01 < rb - r0 < 0.02
-    curves, stats = wireframe_curves(topo, curv, labels, SWFGParams(), {})
+    curves, stats = wireframe_curves(topo, curv, labels)
     assert invariant_violations(curves, topo) == []
     boundary = [c for c in curves if c.stage == "boundary" and np.abs(r[c.vertices] - rb).max() < 0.01]
     assert _length(V, boundary) > 0.95 * 2 * np.pi * rb
