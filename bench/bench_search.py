@@ -9,8 +9,8 @@ tables).
 SWFG runs as ``swfg extract`` runs it, with two workers (``SWFG_WORKERS=1``: in one process, as a
 workflow job with one thread), both the search and the fixed n. Times are wall (the bars) and CPU
 of this process and the workers it waited for (with two workers the CPU exceeds the wall; the
-load average is recorded beside each model). One process for all models, numba kernels warmed
-first.
+load average is recorded beside each model), the fastest of ``SWFG_REPEATS`` runs (default 3,
+search and fixed n alternately). One process for all models, numba kernels warmed first.
 
 Memory (issue 14 item 3): peak RSS of one SWFG extraction job with the search at ≥ 60k triangles
 (the stand-ins of that size), measured as the workflow's extract job runs it — a fresh interpreter

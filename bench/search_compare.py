@@ -6,7 +6,8 @@ Hausdorff (``swfg.evaluate.evaluate``, 10 samples per face) of the searched wire
 run it once with the old code first on ``PYTHONPATH`` and once with the new to compare, then
 ``python -m bench.search_compare --table BEFORE.jsonl AFTER.jsonl`` prints the markdown table.
 ``SWFG_ONLY=gear,vase`` restricts the models, ``SWFG_PARAMS='{"search": {...}}'`` sets parameters,
-``SWFG_WORKERS=1`` runs SWFG in one process (default 2, the CLI's ``swfg extract --workers``). Meshes:
+``SWFG_WORKERS=1`` runs SWFG in one process (default 2, the CLI's ``swfg extract --workers``),
+``SWFG_REPEATS`` sets the runs timed per mesh (default 3, the fastest counts). Meshes:
 the 12 stand-ins (built once under ``$SWFG_MESH_CACHE``, default /tmp/swfg-bench-meshes) and the
 HexMe parts in ../shared/datasets/hexme at 20k triangles (skipped when absent).
 """
@@ -64,23 +65,34 @@ def timed(fn, *a, **k):
 
 
 def measure(name, V, F) -> dict:
+    """One mesh's record: SWFG with the search and at the chosen fixed n, each run
+    ``SWFG_REPEATS`` times (default 3) alternately and timed by the fastest run (the machine's
+    speed drifts by tens of percent within minutes; every run gives the same result)."""
     from swfg.evaluate import evaluate
     from swfg.methods import run
 
     entry = "swfg.pipeline:extract"
     workers = int(os.environ.get("SWFG_WORKERS", "2"))
+    repeats = int(os.environ.get("SWFG_REPEATS", "3"))
     run(entry, V, F, {"n_patches": 10})  # imports, numba kernels and caches warm before timing
     load = os.getloadavg()[0]
     extra = json.loads(os.environ.get("SWFG_PARAMS", "{}"))
-    ext, wall, cpu = timed(run, entry, V, F, extra, workers=workers)
-    n = int(ext.n_proxies)
-    fixed, fwall, fcpu = timed(run, entry, V, F, {**extra, "n_patches": n}, workers=workers)
+    searched, fixed = [], []
+    for _ in range(repeats):
+        searched.append(timed(run, entry, V, F, extra, workers=workers))
+        n = int(searched[-1][0].n_proxies)
+        fixed.append(timed(run, entry, V, F, {**extra, "n_patches": n}, workers=workers))
+    if len({int(r[0].n_proxies) for r in searched}) != 1:
+        raise RuntimeError(f"{name}: the search chose different n in repeated runs")
+    (ext, wall, cpu), (_, fwall, fcpu) = (min(runs, key=lambda r: r[1]) for runs in (searched, fixed))
     res = evaluate(V, F, ext.wireframe, samples_per_face=10, seed=0)
     curve = ext.search_curve or []
-    return {"name": name, "n_faces": int(len(F)), "workers": workers,
+    return {"name": name, "n_faces": int(len(F)), "workers": workers, "repeats": repeats,
             "search_wall_s": round(wall, 3), "search_cpu_s": round(cpu, 3),
+            "search_wall_runs_s": [round(r[1], 3) for r in searched],
             "n_chosen": n, "n_patches": int(ext.labels.max()) + 1, "n_tried": len(curve),
             "fixed_wall_s": round(fwall, 3), "fixed_cpu_s": round(fcpu, 3),
+            "fixed_wall_runs_s": [round(r[1], 3) for r in fixed],
             "H": res["hausdorff"], "rms": res["rms"], "status": res["status"], "load_avg_1min": round(load, 2),
             "curve": curve}
 

@@ -36,6 +36,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .graph import unique_keys
 from .mesh import Topology
+from .wireframe import curve_edges
 
 METHODS = ("auto", "cycles", "smooth")
 #: auto: a sharp-segment ratio below this → smooth, else cycles (paper §3.3.1).
@@ -95,17 +96,14 @@ def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
         v = c.vertices
         if len(v) and (v.min() < 0 or v.max() >= n):
             raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
-    pairs = [c.edges for c in curves if len(c.vertices) > 1]
-    if not pairs:
+    pairs, owner = curve_edges(curves)
+    if not len(pairs):
         return np.empty(0, np.int64)
-    e = topo.edge_ids(np.concatenate(pairs))  # one search for all curves (thousands at 1M)
-    if (e < 0).any():
-        for i, c in enumerate(curves):  # name the first curve with a non-edge pair
-            ec = topo.edge_ids(c.edges) if len(c.vertices) > 1 else np.empty(0, np.int64)
-            if (ec < 0).any():
-                k, v = int(np.flatnonzero(ec < 0)[0]), c.vertices
-                raise ValueError(f"wireframe curve {i}: vertices {int(v[k])}-{int(v[k + 1])} are not "
-                                 f"joined by a mesh edge (curves must follow mesh edges)")
+    e = topo.edge_ids(pairs)  # one search for all curves (thousands at 1M)
+    if (e < 0).any():  # name the first curve with a non-edge pair
+        t = int(np.flatnonzero(e < 0)[0])
+        raise ValueError(f"wireframe curve {int(owner[t])}: vertices {int(pairs[t, 0])}-{int(pairs[t, 1])} are "
+                         f"not joined by a mesh edge (curves must follow mesh edges)")
     return unique_keys(e)
 
 

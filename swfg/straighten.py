@@ -206,28 +206,21 @@ def jaggedness(V, chains, iterations: int = JAGGED_ITERATIONS) -> np.ndarray:
     smooth) and 1 for closed triangles and the like.
     """
     out = np.full(len(chains), np.nan)
-    bodies, prev, nxt, fixed, owner, off = [], [], [], [], [], 0
-    for i, v in enumerate(chains):
-        v = np.asarray(v, dtype=np.int64)
-        if len(v) < 3:
-            continue
-        closed = v[0] == v[-1]
-        body = v[:-1] if closed else v
-        k = len(body)
-        loc = np.arange(k)
-        bodies.append(body)
-        prev.append(off + (np.roll(loc, 1) if closed else np.maximum(loc - 1, 0)))
-        nxt.append(off + (np.roll(loc, -1) if closed else np.minimum(loc + 1, k - 1)))
-        f = np.zeros(k, dtype=bool)
-        if not closed:
-            f[[0, -1]] = True
-        fixed.append(f)
-        owner.append(np.full(k, i))
-        off += k
-    if not bodies:
+    chains = [np.asarray(v, dtype=np.int64) for v in chains]
+    lens = np.array([len(v) for v in chains], dtype=np.int64)
+    which = np.flatnonzero(lens >= 3)
+    if not len(which):
         return out
-    body, prev, nxt = np.concatenate(bodies), np.concatenate(prev), np.concatenate(nxt)
-    fixed, owner = np.concatenate(fixed), np.concatenate(owner)
+    closed = np.array([chains[i][0] == chains[i][-1] for i in which])
+    k = lens[which] - closed  # body length: a closed chain without its repeated end
+    body = np.concatenate([chains[i][:n] for i, n in zip(which, k)])
+    start = np.repeat(np.cumsum(k) - k, k)
+    loc = np.arange(len(body)) - start
+    kk, cl = np.repeat(k, k), np.repeat(closed, k)
+    prev = start + np.where(cl, (loc - 1) % kk, np.maximum(loc - 1, 0))
+    nxt = start + np.where(cl, (loc + 1) % kk, np.minimum(loc + 1, kk - 1))
+    fixed = ~cl & ((loc == 0) | (loc == kk - 1))  # an open chain's ends stay
+    owner = np.repeat(which, k)
     X0 = V[body].astype(np.float64)
     X = X0.copy()
     for _ in range(iterations):
@@ -235,8 +228,7 @@ def jaggedness(V, chains, iterations: int = JAGGED_ITERATIONS) -> np.ndarray:
     # segment i -> nxt[i] for every point (an open chain's last point is its own nxt: length 0)
     L0 = np.bincount(owner, weights=np.linalg.norm(X0[nxt] - X0, axis=1), minlength=len(chains))
     L1 = np.bincount(owner, weights=np.linalg.norm(X[nxt] - X, axis=1), minlength=len(chains))
-    has = np.unique(owner)
-    out[has] = L0[has] / np.maximum(L1[has], 1e-300)
+    out[which] = L0[which] / np.maximum(L1[which], 1e-300)
     return out
 
 
