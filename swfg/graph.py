@@ -136,3 +136,20 @@ def unique_keys(keys: np.ndarray, return_inverse: bool = False, return_counts: b
         at = np.flatnonzero(first)
         return s[at], np.diff(np.append(at, len(s)))
     return s[first]
+
+
+def chain_steps(chains) -> tuple[np.ndarray, np.ndarray]:
+    """All consecutive vertex pairs of a list of vertex chains at once.
+
+    Returns
+    -------
+    steps : (s, 2) int64, the chains' steps in order
+    owner : (s,) int64 index of the chain each step belongs to
+    """
+    lens = np.fromiter((len(c) for c in chains), dtype=np.int64, count=len(chains))
+    if lens.sum() == 0:
+        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
+    cat = np.concatenate([np.asarray(c, dtype=np.int64) for c in chains])
+    owner = np.repeat(np.arange(len(chains)), lens)
+    inside = owner[1:] == owner[:-1]  # pairs that do not straddle two chains
+    return np.stack([cat[:-1][inside], cat[1:][inside]], axis=1), owner[:-1][inside]

@@ -129,23 +129,6 @@ def edge_graph(topo) -> sp.csr_matrix:
     return sp.csr_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
 
 
-def chain_steps(chains) -> tuple[np.ndarray, np.ndarray]:
-    """All consecutive vertex pairs of a list of vertex chains at once.
-
-    Returns
-    -------
-    steps : (s, 2) int64, the chains' steps in order
-    owner : (s,) int64 index of the chain each step belongs to
-    """
-    lens = np.fromiter((len(c) for c in chains), dtype=np.int64, count=len(chains))
-    if lens.sum() == 0:
-        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
-    cat = np.concatenate([np.asarray(c, dtype=np.int64) for c in chains])
-    owner = np.repeat(np.arange(len(chains)), lens)
-    inside = owner[1:] == owner[:-1]  # pairs that do not straddle two chains
-    return np.stack([cat[:-1][inside], cat[1:][inside]], axis=1), owner[:-1][inside]
-
-
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Inclusive index ranges of the True runs of a 1-D bool array."""
     if not mask.any():
@@ -393,7 +376,7 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     sharp_e = patch_boundary_mask(topo, labels) & (np.degrees(np.abs(topo.dihedral)) >= sharp_angle_deg)
     pieces, stats = remove_near_duplicates(topo, np.unique(Eb), chains, tol, min_run=min_run, normals=normals,
                                            sharp_vertices=np.unique(topo.edges[sharp_e]), tol_sharp=tol_sharp)
-    steps, _ = chain_steps([v for v, _ in pieces])
+    steps, _ = graph.chain_steps([v for v, _ in pieces])
     E = np.concatenate([Eb, steps]).astype(np.int64)
     code = np.concatenate([np.full(len(Eb), BOUNDARY)] + [np.asarray(k, dtype=np.int64) for _, k in pieces])
     eid = topo.edge_ids(E)
@@ -416,7 +399,7 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     # kind of each part: the kind holding most of its length
     curves = []
     if parts:
-        steps, owner = chain_steps(parts)
+        steps, owner = graph.chain_steps(parts)
         ids = topo.edge_ids(steps)
         w = np.zeros((len(parts), 3))
         np.add.at(w, (owner, edge_code[ids]), topo.edge_lengths[ids])

@@ -37,7 +37,8 @@ from .coarse import coarse_mesh, transfer_labels
 from .crest import FeatureParams, crest_lines, filter_beta_per_patch, prepare_crossings
 from .curvature import curvature
 from .extension import ExtensionParams, extend_endpoints
-from .merge import EXTENSION, FEATURE, Chain, MergeParams, chain_steps, merge_wireframe, patch_boundary_mask
+from .graph import chain_steps
+from .merge import EXTENSION, FEATURE, Chain, MergeParams, merge_wireframe, patch_boundary_mask
 from .methods import Extraction
 from .params import check, is_number
 from .patches import PatchParams, moved_faces, patches, smooth_boundaries

@@ -34,9 +34,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .graph import unique_keys
+from .graph import chain_steps, unique_keys
 from .mesh import Topology
-from .wireframe import curve_edges
 
 METHODS = ("auto", "cycles", "smooth")
 #: auto: a sharp-segment ratio below this → smooth, else cycles (paper §3.3.1).
@@ -92,11 +91,14 @@ def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
     """
     n = len(topo.V)
     curves = list(curves)
-    for i, c in enumerate(curves):
-        v = c.vertices
-        if len(v) and (v.min() < 0 or v.max() >= n):
+    lens = np.array([len(c.vertices) for c in curves], dtype=np.int64)
+    if lens.sum():
+        v = np.concatenate([c.vertices for c in curves])
+        bad = (v < 0) | (v >= n)
+        if bad.any():
+            i = int(np.searchsorted(np.cumsum(lens), np.flatnonzero(bad)[0], side="right"))
             raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
-    pairs, owner = curve_edges(curves)
+    pairs, owner = chain_steps([c.vertices for c in curves])
     if not len(pairs):
         return np.empty(0, np.int64)
     e = topo.edge_ids(pairs)  # one search for all curves (thousands at 1M)

@@ -66,27 +66,6 @@ class Curve:
         return np.stack([self.vertices[:-1], self.vertices[1:]], axis=1)
 
 
-def curve_edges(curves) -> tuple[np.ndarray, np.ndarray]:
-    """The consecutive vertex pairs of all ``curves`` at once (what ``np.concatenate([c.edges for
-    c in curves])`` gives, without a stack per curve: a search candidate has hundreds of curves).
-
-    Returns
-    -------
-    edges : (k, 2) int64, curve after curve
-    owner : (k,) int64 index of the curve of each pair
-    """
-    curves = list(curves)
-    lens = np.array([len(c.vertices) for c in curves], dtype=np.int64)
-    if not (lens > 1).any():
-        return np.empty((0, 2), dtype=np.int64), np.empty(0, dtype=np.int64)
-    v = np.concatenate([c.vertices for c in curves])
-    pair = np.ones(len(v) - 1, dtype=bool)  # v[i], v[i + 1] in one curve: not at a curve's last vertex
-    ends = np.cumsum(lens)[:-1] - 1
-    pair[ends[(ends >= 0) & (ends < len(pair))]] = False
-    at = np.flatnonzero(pair)
-    return np.stack([v[at], v[at + 1]], axis=1), np.repeat(np.arange(len(curves)), np.maximum(lens - 1, 0))
-
-
 @dataclass
 class Wireframe:
     """A set of curves on one mesh, with provenance.
@@ -112,7 +91,7 @@ class Wireframe:
         """(k, 2) unique undirected mesh edges used by any curve (``a < b``)."""
         if not self.curves:
             return np.empty((0, 2), dtype=np.int64)
-        return graph.unique_edges(curve_edges(self.curves)[0])
+        return graph.unique_edges(graph.chain_steps([c.vertices for c in self.curves])[0])
 
     def vertex_ids(self) -> np.ndarray:
         """Sorted unique mesh-vertex ids on any curve."""
@@ -148,7 +127,7 @@ def classify_sharp(curves, topo, angle_deg: float = SHARP_ANGLE_DEG) -> list[Cur
     curves = list(curves)
     if not curves:
         return curves
-    pairs, owner = curve_edges(curves)
+    pairs, owner = graph.chain_steps([c.vertices for c in curves])
     ids = topo.edge_ids(pairs) if len(pairs) else np.empty(0, np.int64)
     ok = ids >= 0
     owner, val = owner[ok], np.abs(topo.dihedral[ids[ok]])

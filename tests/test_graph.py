@@ -99,3 +99,14 @@ def test_unique_edges_is_numpys_unique_of_sorted_rows(edges):
     e = e[e[:, 0] != e[:, 1]]
     ref = np.unique(e, axis=0) if len(e) else e
     assert np.array_equal(graph.unique_edges(np.array(edges, dtype=np.int64).reshape(-1, 2)), ref)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(st.integers(0, 50), min_size=0, max_size=6), max_size=8))
+def test_chain_steps_are_each_chains_consecutive_pairs(seqs):
+    """All chains' pairs at once: each chain's own consecutive pairs, in chain order, with its
+    index (empty and one-vertex chains included: they have none)."""
+    edges, owner = graph.chain_steps([np.array(v, dtype=np.int64) for v in seqs])
+    want = [(tuple(p), i) for i, v in enumerate(seqs) for p in zip(v[:-1], v[1:])]
+    assert [(tuple(e), int(o)) for e, o in zip(edges.tolist(), owner)] == want
+    assert edges.shape == (len(want), 2) and edges.dtype == np.int64

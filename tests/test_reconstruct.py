@@ -323,6 +323,12 @@ def test_curve_off_mesh_edges_raises():
         reconstruct(V, F, Wireframe([Curve([a, b])]))
     with pytest.raises(ValueError, match="out of range"):
         reconstruct(V, F, Wireframe([Curve([0, len(V)])]))
+    # the error names the first bad curve and, off the edges, its first bad pair
+    ok = Curve(topo.edges[0])
+    with pytest.raises(ValueError, match=rf"curve 2: vertices {a}-{b} are not joined"):
+        reconstruct(V, F, Wireframe([ok, Curve([5]), Curve([int(topo.one_ring(a)[0]), a, b])]))
+    with pytest.raises(ValueError, match="curve 1: vertex ids out of range"):
+        reconstruct(V, F, Wireframe([ok, Curve([0, len(V)]), Curve([-1, 0])]))
     with pytest.raises(ValueError, match="method"):
         reconstruct(V, F, Wireframe([Curve(topo.edges[0])]), method="coons")
 

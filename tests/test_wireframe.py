@@ -6,8 +6,6 @@ import json
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from swfg import wireframe as wfm
 from swfg.mesh import Topology
@@ -105,15 +103,3 @@ def test_read_obj_errors(tmp_path):
     p.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nl -3 -2 -1\n")
     pts, polys, groups = wfm.read_obj(p)
     assert polys[0].tolist() == [0, 1, 2] and groups == [""]
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.lists(st.lists(st.integers(0, 50), min_size=0, max_size=6), max_size=8))
-def test_curve_edges_are_each_curves_consecutive_pairs(chains):
-    """All curves' pairs at once: each curve's own consecutive pairs, in curve order, with its index
-    (empty and one-vertex curves included: they have none)."""
-    curves = [wfm.Curve(np.array(v, dtype=np.int64)) for v in chains]
-    edges, owner = wfm.curve_edges(curves)
-    want = [(tuple(p), i) for i, v in enumerate(chains) for p in zip(v[:-1], v[1:])]
-    assert [(tuple(e), int(o)) for e, o in zip(edges.tolist(), owner)] == want
-    assert edges.shape == (len(want), 2) and edges.dtype == np.int64
