@@ -296,6 +296,7 @@ def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, 
     m, n = len(F), len(on_boundary)
     best = np.full(n, -1)  # per vertex: the highest rank of a candidate face around it
     mark = np.zeros(m, dtype=np.bool_)
+    buf = np.empty(m, dtype=np.int64)  # the next round's faces, each once
     for _ in range(max_rounds):
         # candidates: faces of ``active`` on a patch boundary whose best neighbour patch gains
         cand = np.empty(len(active), dtype=np.int64)
@@ -374,34 +375,25 @@ def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, 
                             nl[g, i] = labels[h] if h >= 0 else -1
         nxt = 0
         for t in range(c):
-            if moved[t]:
+            if moved[t]:  # every face around its vertices
                 for i in range(3):
                     v = F[cand[t], i]
                     for u in range(vf_ptr[v], vf_ptr[v + 1]):
-                        g = vf_idx[u]
-                        if not mark[g]:
-                            mark[g] = True
-                            nxt += 1
-            elif not mark[cand[t]]:
-                mark[cand[t]] = True
-                nxt += 1
-        active = np.empty(nxt, dtype=np.int64)
-        nxt = 0
-        for t in range(c):
-            if moved[t]:
-                for i in range(3):
-                    v = F[cand[t], i]
-                    for u in range(vf_ptr[v], vf_ptr[v + 1]):
-                        g = vf_idx[u]
-                        if mark[g]:
-                            mark[g] = False
-                            active[nxt] = g
-                            nxt += 1
-            elif mark[cand[t]]:
-                mark[cand[t]] = False
-                active[nxt] = cand[t]
-                nxt += 1
-        active.sort()
+                        nxt = _push(vf_idx[u], mark, buf, nxt)
+            else:
+                nxt = _push(cand[t], mark, buf, nxt)
+        active = np.sort(buf[:nxt])
+        mark[active] = False
+
+
+@njit(cache=True, inline="always")
+def _push(g, mark, buf, n):
+    """Append face ``g`` to ``buf[:n]`` unless ``mark`` says it is there; the new length."""
+    if mark[g]:
+        return n
+    mark[g] = True
+    buf[n] = g
+    return n + 1
 
 
 def smooth_boundaries(topo: Topology, labels, max_rounds: int = 10_000, keep_angle_deg: float | None = None) -> np.ndarray:

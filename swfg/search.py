@@ -378,8 +378,9 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
         Pa, fa = sample_surface(Va, Fa, n, seed, faces=True)
         cache.update(n=n, Pa=Pa, fa=fa, tree=aabb_tree(Va, Fa))
     Pa, fa, tree = cache["Pa"], cache["fa"], cache["tree"]
-    Pb, fb = sample_surface(Vb, Fb, n, seed + 1, faces=True)
-    if neighbors is None or len(Fa) != len(Fb):
+    bounded = neighbors is not None and len(Fa) == len(Fb)
+    Pb, fb = sample_surface(Vb, Fb, n, seed + 1, faces=True) if bounded else (sample_surface(Vb, Fb, n, seed + 1), None)
+    if not bounded:
         d = np.sqrt(np.concatenate([point_sq_distances(Pa, Vb, Fb), point_sq_distances(Pb, Va, Fa, tree)]))
         return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
     from .closest import near_faces_sq

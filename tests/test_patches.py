@@ -86,6 +86,13 @@ def test_alpha_is_eq_1_2():
         q = topo.face_normals[labels == r]
         qbar = q.mean(axis=0)  # Eq. 2
         assert alpha[r] == pytest.approx(np.mean(np.sum((q - qbar) ** 2, axis=1)))  # Eq. 1
+    # a part of the mesh (a split's two halves): the same definition on those faces
+    part = np.flatnonzero(labels == 0)
+    half = (topo.face_centroids[part, 0] > np.median(topo.face_centroids[part, 0])).astype(np.int64)
+    a2 = patches.normal_variance(topo, half, part)
+    for h in range(2):
+        q = topo.face_normals[part[half == h]]
+        assert a2[h] == pytest.approx(np.mean(np.sum((q - q.mean(axis=0)) ** 2, axis=1)))
 
 
 @pytest.mark.parametrize("mesh", ["icosphere", "capsule", "annulus"])

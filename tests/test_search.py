@@ -170,6 +170,30 @@ def test_objective_distance_is_meshlabs_on_the_same_samples(quantile):
         assert got == pytest.approx(surface_distance(V, F, W, F, samples_per_face=2, seed=3)["hausdorff"], abs=1e-7)
 
 
+@pytest.mark.parametrize("quantile", [1.0, 0.99, 0.5])
+@pytest.mark.parametrize("other", ["bumpy", "rotated"])
+def test_bounded_objective_is_the_exact_one_to_the_bit(quantile, other):
+    """With the face-neighbour bounds most samples skip the AABB query; the value is still the
+    float of measuring every sample: on a close copy (tight bounds) and on the same faces turned
+    and moved away (bounds far above the distances)."""
+    import trimesh
+
+    from swfg.mesh import Topology
+
+    tm = trimesh.creation.icosphere(subdivisions=3)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    if other == "bumpy":
+        W = V * (1 + 0.05 * np.sin(7 * V[:, :1]) * np.cos(5 * V[:, 1:2]))
+    else:
+        W = V @ trimesh.transformations.rotation_matrix(0.7, [1, 2, 3])[:3, :3].T + [0.3, 0.0, 0.1]
+    nb = Topology(V, F).face_neighbors
+    kw = dict(samples_per_face=2, seed=3, quantile=quantile)
+    exact = search.hausdorff(V, F, W, F, **kw)
+    assert search.hausdorff(V, F, W, F, **kw, neighbors=nb) == exact
+    cache = {}  # the cached side too, called twice
+    assert [search.hausdorff(V, F, W, F, **kw, neighbors=nb, cache=cache) for _ in range(2)] == [exact, exact]
+
+
 def test_confirm_walks_up_while_full_resolution_improves():
     built = []
 
