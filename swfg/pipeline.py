@@ -121,9 +121,9 @@ def traced_lines(topo, curv, labels, p: SWFGParams, stages: dict):
     return [c for c, ok in zip(lines, valid) if ok], int((~valid).sum()), on_boundary
 
 
-def features(topo, curv, labels, p: SWFGParams, stages: dict, traced=None):
-    """Crest lines of the patch interiors (``traced``: :func:`traced_lines`'s, else traced
-    here), β-filtered, with joined extensions, as merge chains.
+def features(topo, curv, labels, p: SWFGParams, stages: dict):
+    """Crest lines of the patch interiors (:func:`traced_lines`), β-filtered, with joined
+    extensions, as merge chains.
 
     Returns
     -------
@@ -131,7 +131,7 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict, traced=None):
     stats : counts of each step
     """
     diag = topo.diagonal
-    lines, n_invalid, on_boundary = traced_lines(topo, curv, labels, p, stages) if traced is None else traced
+    lines, n_invalid, on_boundary = traced_lines(topo, curv, labels, p, stages)
     t1 = time.perf_counter()
     kept = filter_beta_per_patch(topo, curv, labels, lines, p.features.beta_l_ref)
     t2 = time.perf_counter()
@@ -180,10 +180,13 @@ def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=[], stats=steps, stages=stages)
 
 
-def with_lines(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its traced crest lines (``cand.lines``,
-    :func:`traced_lines`), after the optional boundary straightening: the part of
-    :func:`complete` that a search builds beside the partition (:func:`search_patches`).
+def with_chains(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+    """``cand`` (:func:`partition`) with its merge chains (``cand.chains``: crest lines traced,
+    β-filtered and extended, :func:`features`), after the optional boundary straightening: the
+    part of :func:`complete` before the merge, which a search builds beside the partition
+    (:func:`search_patches`).
+    ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
+    computed alongside the patches, :func:`extract`).
 
     With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
     **in place**, so the labels saved and drawn as the patches stay the partition the curves
@@ -196,16 +199,15 @@ def with_lines(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
         cand.labels[:] = new
         cand.stats.update(st)
         cand.stages["straighten_s"] = time.perf_counter() - t0
-    cand.lines = traced_lines(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
+    cand.chains, st = features(topo, curv() if callable(curv) else curv, cand.labels, p, cand.stages)
+    cand.stats.update(st)
     return cand
 
 
 def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its curves: its crest lines (:func:`with_lines`, unless
-    done) β-filtered and extended (:func:`features`), merged into one wireframe graph with sharp
-    flags; completed in place and returned.
-    ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
-    computed alongside the patches, :func:`extract`).
+    """``cand`` (:func:`partition`) with its curves: its merge chains (:func:`with_chains`,
+    unless made) merged into one wireframe graph with sharp flags; completed in place and
+    returned. ``curv`` as for :func:`with_chains`.
 
     ``cand.stats`` gains the provenance of the curves, one count per step and reason (the
     ablation reads these names): crest lines ``n_crest_lines`` traced → ``n_crest_invalid`` (not
@@ -220,14 +222,12 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step removes curves:
     there is no minimum-length filter in SWFG's merge.
     """
-    if cand.lines is None:
-        with_lines(topo, curv, p, cand)
+    if cand.chains is None:
+        with_chains(topo, curv, p, cand)
     curv = curv() if callable(curv) else curv
-    chains, st = features(topo, curv, cand.labels, p, cand.stages, cand.lines)
-    cand.stats.update(st)
     t0 = time.perf_counter()
     tol = p.merge.tolerance(topo)
-    res = merge_wireframe(topo, cand.labels, chains, tol=tol, min_run=p.merge.dup_min_run * tol,
+    res = merge_wireframe(topo, cand.labels, cand.chains, tol=tol, min_run=p.merge.dup_min_run * tol,
                           corner_angle=p.merge.corner_angle_deg,
                           corner_window=p.merge.corner_window * topo.diagonal, normals=curv.normals,
                           tol_sharp=p.merge.tolerance_sharp(topo), sharp_angle_deg=p.sharp_angle_deg)
@@ -235,7 +235,7 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     cand.stages["merge_s"] = time.perf_counter() - t0
     cand.stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
     cand.stats.update(boundary_jaggedness(res.curves, topo.V))
-    cand.curves, cand.lines = res.curves, None
+    cand.curves, cand.chains = res.curves, None
     return cand
 
 
@@ -245,7 +245,7 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
 
 
 def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
-    """A search candidate completed and its objective: ``(value, candidate)``."""
+    """A search candidate merged (:func:`complete`) and its objective: ``(value, candidate)``."""
     cand = complete(topo, curv, p, cand)
     return float(objective(cand)), cand
 
@@ -253,10 +253,11 @@ def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
-    proxy). With ``workers`` 2 each candidate's β filter, extensions, merge and objective are
-    computed in a forked worker while the next candidate's patches and crest lines are computed
-    here (about equal halves on the stand-ins' proxy meshes; the same candidates and values,
-    :func:`swfg.search.search`'s ``ahead``).
+    proxy). With ``workers`` 2 each candidate's merge and objective are computed in a forked
+    worker while the next candidate's patches, crest lines, β filter and extensions are computed
+    here (:func:`with_chains`; the split nearest to equal halves on the stand-ins' proxy meshes:
+    the worker's half was 1.2-1.9x the other's with the β filter and extensions on its side; the
+    same candidates and values, :func:`swfg.search.search`'s ``ahead``).
 
     Returns
     -------
@@ -276,7 +277,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
-        chosen, curve, _ = search_mod.search(lambda n, warm: with_lines(ts, cs, p, partition(ts, p, n, warm)),
+        chosen, curve, _ = search_mod.search(lambda n, warm: with_chains(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
 

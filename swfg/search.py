@@ -124,8 +124,9 @@ class Candidate:
     curves : list of swfg.wireframe.Curve, sharp flags set
     stats : counts of the feature and merge steps
     stages : wall time of each stage that built it, ``{name_s: seconds}``
-    lines : the traced crest lines (and how many were dropped) while the candidate is between
-        tracing them and the rest of its features (:func:`swfg.pipeline.complete`), else None
+    chains : the merge chains (crest lines β-filtered and extended,
+        :func:`swfg.pipeline.with_chains`) while the candidate is between them and the merge
+        (:func:`swfg.pipeline.complete`), else None
     """
 
     n: int
@@ -134,7 +135,7 @@ class Candidate:
     curves: list
     stats: dict
     stages: dict = field(default_factory=dict)
-    lines: tuple | None = None
+    chains: list | None = None
 
 
 # --------------------------------------------------------------------------------------------
