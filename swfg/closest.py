@@ -60,23 +60,43 @@ def _point_triangle_sq(p, a, b, c):
     return d
 
 
+@njit(cache=True, inline="always")
+def _face_sq(p, V, F, g):
+    a, b, c = F[g, 0], F[g, 1], F[g, 2]
+    return _point_triangle_sq(p, (V[a, 0], V[a, 1], V[a, 2]), (V[b, 0], V[b, 1], V[b, 2]), (V[c, 0], V[c, 1], V[c, 2]))
+
+
 @njit(cache=True, error_model="numpy")
-def near_faces_sq(P, V, F, face, neighbors):
+def near_faces_sq(P, V, F, face, neighbors, steps=0):
     """(k,) squared distance from each point ``P[i]`` to the nearest of the triangle
-    ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none); inf when
-    ``face[i]`` is -1. An upper bound of the squared distance to the surface ``(V, F)``."""
+    ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none), then of the
+    faces met on a walk of at most ``steps`` moves, each to the neighbour nearest the point
+    (not the face just left) while that one is no farther than the faces seen: ties move on
+    too, round the fan of a vertex nearest the point; inf when ``face[i]`` is -1. An upper bound of the
+    squared distance to the surface ``(V, F)``.
+
+    The walk finds the face a point lies on when the surface slid along itself (a flat region
+    whose reconstruction moved its inner vertices within the plane: 40 % of the raised
+    stand-in's samples were off their own face's neighbourhood by up to the region's size,
+    though on the surface)."""
     out = np.full(len(P), np.inf)
     for i in range(len(P)):
-        f = face[i]
-        if f < 0:
+        g = face[i]
+        if g < 0:
             continue
         p = (P[i, 0], P[i, 1], P[i, 2])
-        best = np.inf
-        for j in range(-1, neighbors.shape[1]):
-            g = f if j < 0 else neighbors[f, j]
-            if g >= 0:
-                a, b, c = F[g, 0], F[g, 1], F[g, 2]
-                best = min(best, _point_triangle_sq(p, (V[a, 0], V[a, 1], V[a, 2]), (V[b, 0], V[b, 1], V[b, 2]),
-                                                    (V[c, 0], V[c, 1], V[c, 2])))
+        best, prev = _face_sq(p, V, F, g), -1
+        for _ in range(steps + 1):
+            nxt, dn = -1, np.inf
+            for j in range(neighbors.shape[1]):
+                h = neighbors[g, j]
+                if h >= 0 and h != prev:
+                    d = _face_sq(p, V, F, h)
+                    if d < dn:
+                        nxt, dn = h, d
+            if nxt < 0 or dn > best:
+                break
+            best = min(best, dn)
+            prev, g = g, nxt  # a tie moves on too: round a vertex nearest the point
         out[i] = best
     return out

@@ -157,6 +157,26 @@ def _simple_path(seq, closed):
     return np.asarray(out, dtype=np.int64)
 
 
+def _simple_paths(seq, start, lens, closed) -> list[np.ndarray]:
+    """:func:`_simple_path` of each chain ``seq[start[i]:start[i] + lens[i]]`` (``closed[i]``):
+    the open chains that repeat no vertex once consecutive repeats are dropped at once, the
+    others one by one."""
+    seq = np.asarray(seq, dtype=np.int64)
+    owner = np.repeat(np.arange(len(lens)), lens)
+    keep = np.ones(len(seq), dtype=bool)
+    keep[1:] = (seq[1:] != seq[:-1]) | (owner[1:] != owner[:-1])  # drops consecutive repeats
+    kept, kowner = seq[keep], owner[keep]
+    count = np.bincount(kowner, minlength=len(lens))
+    kstart = np.concatenate(([0], np.cumsum(count)[:-1]))
+    m = int(seq.max(initial=0)) + 1
+    key = np.sort(kowner * m + kept)
+    slow = np.asarray(closed, dtype=bool).copy()
+    slow[key[1:][key[1:] == key[:-1]] // m] = True  # a vertex repeats: a loop to cut out
+    return [_simple_path(seq[s0:s0 + n], c) if sl else kept[k0:k0 + k]
+            for s0, n, k0, k, sl, c in zip(start.tolist(), np.asarray(lens).tolist(), kstart.tolist(),
+                                           count.tolist(), slow.tolist(), closed)]
+
+
 def crest_lines(topo, curv, faces=None, kinds=KINDS, labels=None) -> list[CrestLine]:
     """Trace ridge and/or valley lines.
 
@@ -255,16 +275,22 @@ def crest_lines(topo, curv, faces=None, kinds=KINDS, labels=None) -> list[CrestL
             tri = topo.F[three]
             dist = np.linalg.norm(V[tri] - P[at][:, None, :], axis=2)
             S[at] = tri[np.arange(len(three)), np.argmin(dist, axis=1)]
-        for nodes, closed in graph.chains(segs):
-            pts = P[nodes]
-            ds = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-            kn, cn = np.abs(K[nodes]), C[nodes]
-            out.append(CrestLine(
-                points=pts, vertices=_simple_path(S[nodes], closed), kind=kind,
-                length=float(ds.sum()),
-                strength=float((0.5 * (kn[1:] + kn[:-1]) * ds).sum()),
-                rms_integral=float((0.5 * (cn[1:] + cn[:-1]) * ds).sum()),
-                point_vertices=S[nodes]))
+        found = graph.chains(segs)
+        # every line's measures at once (the same arithmetic per line: the search traces a few
+        # hundred short lines per candidate, and a few numpy calls per line cost more than the work)
+        lens = np.fromiter((len(nodes) for nodes, _ in found), dtype=np.int64, count=len(found))
+        start = np.concatenate(([0], np.cumsum(lens)[:-1]))
+        nodes = np.concatenate([nodes for nodes, _ in found])
+        pts, kn, cn, sn = P[nodes], np.abs(K[nodes]), C[nodes], S[nodes]
+        ds = np.linalg.norm(np.diff(pts, axis=0), axis=1)  # across two lines too: never summed
+        length = graph.segment_sums(ds, start, lens - 1)
+        strength = graph.segment_sums(0.5 * (kn[1:] + kn[:-1]) * ds, start, lens - 1)
+        rms_integral = graph.segment_sums(0.5 * (cn[1:] + cn[:-1]) * ds, start, lens - 1)
+        paths = _simple_paths(sn, start, lens, [closed for _, closed in found])
+        for i, (s0, n) in enumerate(zip(start.tolist(), lens.tolist())):
+            out.append(CrestLine(points=pts[s0:s0 + n], vertices=paths[i], kind=kind, length=float(length[i]),
+                                 strength=float(strength[i]), rms_integral=float(rms_integral[i]),
+                                 point_vertices=sn[s0:s0 + n]))
     return out
 
 

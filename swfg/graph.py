@@ -153,3 +153,28 @@ def chain_steps(chains) -> tuple[np.ndarray, np.ndarray]:
     owner = np.repeat(np.arange(len(chains)), lens)
     inside = owner[1:] == owner[:-1]  # pairs that do not straddle two chains
     return np.stack([cat[:-1][inside], cat[1:][inside]], axis=1), owner[:-1][inside]
+
+
+def segment_sums(x: np.ndarray, starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """``x[s:s + n].sum()`` for every segment ``(s, n)``, to the same bits, in one call per
+    distinct length: the segments of one length gathered as rows of a C-contiguous array,
+    whose row sums numpy computes with the same pairwise summation as a 1-D sum
+    (``np.add.reduceat`` adds in another order: different last bits for 46 % of random
+    segments of 3 to 400 values).
+
+    Parameters
+    ----------
+    x : (k,) float
+    starts, lengths : (c,) int, segments inside ``x`` (length 0: the sum is 0)
+
+    Returns
+    -------
+    (c,) float64
+    """
+    starts, lengths = np.asarray(starts, dtype=np.int64), np.asarray(lengths, dtype=np.int64)
+    out = np.zeros(len(starts))
+    for n in unique_keys(lengths[lengths > 0]):
+        sel = np.flatnonzero(lengths == n)
+        out[sel] = x[starts[sel, None] + np.arange(n)].sum(axis=1)
+    return out
+

@@ -338,6 +338,13 @@ def hausdorff_objective(V, F, topo, *, ratio_threshold: float, samples_per_face:
     return objective
 
 
+#: moves of the bound's walk towards each sample (:func:`swfg.closest.near_faces_sq`). On the
+#: raised stand-in's candidates the face and its neighbours left ~3,500 of the 10,000 samples
+#: with a bound above the 99th percentile, whose exact distance had to be queried; a walk of
+#: 16 moves leaves ~110 (of which 103 are the samples the quantile reads), as do 64
+WALK_STEPS = 16
+
+
 def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: float = 1.0,
               cache: dict | None = None, neighbors=None) -> float:
     """Symmetric Hausdorff distance of two meshes on the samples of
@@ -347,9 +354,9 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
 
     With ``neighbors`` and meshes of the same face count (a reconstruction keeps the faces of
     its mesh, in order), most samples skip the AABB query: the distance from a sample on face f
-    to the other mesh's face f and that face's neighbours (:func:`swfg.closest.near_faces_sq`) is
-    an upper bound, equal to the exact distance for ~97 % of the samples of the stand-ins'
-    candidates; the exact distance is queried only, largest bounds first, until every sample
+    to the other mesh's face f, that face's neighbours and the faces of a short walk towards the
+    sample (:func:`swfg.closest.near_faces_sq`) is an upper bound, equal to the exact distance
+    for 99.2-99.99 % of the samples of the stand-ins' candidates; the exact distance is queried only, largest bounds first, until every sample
     left has a bound below the order statistics the quantile reads. The rest count as 0, which
     cannot change those order statistics, so the value is the same to the last bit.
 
@@ -388,14 +395,15 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
 
     Fa, Fb = np.ascontiguousarray(Fa, dtype=np.int64), np.ascontiguousarray(Fb, dtype=np.int64)
     nb = np.ascontiguousarray(neighbors, dtype=np.int64)
-    bound = np.sqrt(np.concatenate([near_faces_sq(Pa, np.asarray(Vb, dtype=np.float64), Fb, fa, nb),
-                                    near_faces_sq(Pb, np.asarray(Va, dtype=np.float64), Fa, fb, nb)]))
+    bound = np.sqrt(np.concatenate([near_faces_sq(Pa, np.asarray(Vb, dtype=np.float64), Fb, fa, nb, WALK_STEPS),
+                                    near_faces_sq(Pb, np.asarray(Va, dtype=np.float64), Fa, fb, nb, WALK_STEPS)]))
     bound = np.where(np.isnan(bound), np.inf, bound * (1 + 1e-9) + 1e-15)  # beyond either's rounding
     N = len(bound)
     # the largest values the quantile reads: those from its virtual index q (N - 1) up, two more
     # in case numpy's own arithmetic for that index rounds to the other side of an integer
     top = min(N, N - int(np.floor(min(quantile, 1.0) * (N - 1))) + 2)
     order = np.argsort(-bound, kind="stable")
+    desc = bound[order]
     d = np.zeros(N)
     tree_b, done, upto = None, 0, min(N, max(4 * top, 256))
     while True:
@@ -408,9 +416,10 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
             d[ib] = np.sqrt(point_sq_distances(Pb[ib - len(Pa)], Va, Fa, tree))
         done = upto
         kth = np.partition(d[order[:done]], done - top)[done - top]  # top-th largest measured
-        if done == N or bound[order[done]] <= kth:
+        if done == N or desc[done] <= kth:
             break
-        upto = min(N, 2 * done)
+        # every sample whose bound exceeds kth is needed (kth only grows); at most twice as many
+        upto = min(N, 2 * done, int(np.searchsorted(-desc, -kth, side="left")))
     return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
 
 

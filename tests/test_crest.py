@@ -230,3 +230,18 @@ def test_union_of_patch_interiors_equals_one_pass_per_patch(rcube):
 
     assert len(union) == len(apart) > len(crest_lines(topo, c, faces=~strip & (labels == 0)))
     assert key(union) == key(apart)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.lists(st.integers(0, 12), min_size=2, max_size=14), st.booleans()), min_size=1,
+                max_size=8))
+def test_simple_paths_of_many_chains_are_each_chains_simple_path(chains):
+    from swfg.crest import _simple_path, _simple_paths
+
+    chains = [(v + [v[0]] if closed else v, closed) for v, closed in chains]  # closed: ends equal
+    lens = np.array([len(v) for v, _ in chains])
+    got = _simple_paths(np.concatenate([v for v, _ in chains]), np.r_[0, np.cumsum(lens)[:-1]], lens,
+                        [c for _, c in chains])
+    for (v, closed), path in zip(chains, got):
+        ref = _simple_path(np.array(v), closed)
+        assert path.dtype == np.int64 and path.tolist() == ref.tolist()

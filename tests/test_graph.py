@@ -110,3 +110,15 @@ def test_chain_steps_are_each_chains_consecutive_pairs(seqs):
     want = [(tuple(p), i) for i, v in enumerate(seqs) for p in zip(v[:-1], v[1:])]
     assert [(tuple(e), int(o)) for e, o in zip(edges.tolist(), owner)] == want
     assert edges.shape == (len(want), 2) and edges.dtype == np.int64
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 300), max_size=12), st.integers(0, 2**32 - 1))
+def test_segment_sums_are_numpys_sums_to_the_bit(lengths, seed):
+    # numpy's 1-D sum is pairwise from 8 values up: a running sum would differ in the last bits
+    rng = np.random.default_rng(seed)
+    x = rng.random(sum(lengths) + 3) * 10.0 ** rng.integers(-6, 6, sum(lengths) + 3)
+    starts = np.cumsum([0] + lengths[:-1]) + 1 if lengths else np.zeros(0, dtype=np.int64)
+    got = graph.segment_sums(x, starts, lengths)
+    ref = np.array([x[s:s + n].sum() for s, n in zip(starts, lengths)])
+    assert got.tobytes() == ref.tobytes()
