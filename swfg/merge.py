@@ -21,11 +21,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from . import graph
+from .npsum import npsum
 from .params import check, is_number
 from .wireframe import KINDS, Curve
 
@@ -129,14 +131,6 @@ def edge_graph(topo) -> sp.csr_matrix:
     return sp.csr_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
 
 
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Inclusive index ranges of the True runs of a 1-D bool array."""
-    if not mask.any():
-        return []
-    d = np.diff(np.r_[0, mask.astype(np.int8), 0])
-    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1))
-
-
 def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None,
                            sharp_vertices=None, tol_sharp=None):
     """Drop the stretches of ``chains`` that run within ``tol`` of a higher-ranked curve.
@@ -198,54 +192,30 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
         pairs = pairs[np.einsum("ij,ij->i", N[Q[pairs[:, 0]]], N[Q[pairs[:, 1]]]) > 0]
         pairs = np.r_[pairs, pairs[:, ::-1]]
         pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]  # rows of one chain are contiguous
+    seg_all = np.linalg.norm(P[Q[1:]] - P[Q[:-1]], axis=1)  # a chain's edges: o0 .. o1 - 2
     order = np.argsort([-c.strength for c in chains], kind="stable")
     rank = np.empty(len(chains), dtype=np.int64)
     rank[order] = np.arange(len(chains))
-    alive = np.zeros(len(Q), dtype=bool)
+    ptr = np.zeros(len(Q) + 1, dtype=np.int64)  # each occurrence's partners, in pairs' order
+    if len(pairs):
+        np.cumsum(np.bincount(pairs[:, 0], minlength=len(Q)), out=ptr[1:])
+    to = pairs[:, 1] if len(pairs) else np.zeros(0, dtype=np.int64)
+    status, runs, cut_at, n_runs = _near_runs(
+        order.astype(np.int64), qstart.astype(np.int64), bpartner, ptr, np.ascontiguousarray(to, dtype=np.int64),
+        Q.astype(np.int64), rank, qchain.astype(np.int64), seg_all, float(tol), float(min_run))
+    stats["n_duplicate_runs"] = int(n_runs)
+    for code, name in ((1, "dup_dropped_near_boundary"), (2, "dup_dropped_near_crest"), (3, "dup_dropped_all_runs")):
+        stats[name] = int((status == code).sum())
+        stats["n_chains_dropped"] += stats[name]
+    stats["dup_chains_kept"] = int((status == 0).sum())
     pieces, connect = [], []  # connect: (piece index, at_start, from vertex, to vertex)
-    for ci in order:
+    for ci, e0, e1, cut0, cut1 in runs.tolist():  # the kept pieces, strongest chain first
         c = chains[ci]
-        o0, o1 = qstart[ci], qstart[ci + 1]
-        partner = bpartner[o0:o1].copy()
-        if len(pairs):
-            sel = pairs[np.searchsorted(pairs[:, 0], o0):np.searchsorted(pairs[:, 0], o1)]
-            sel = sel[alive[sel[:, 1]] & (rank[qchain[sel[:, 1]]] < rank[ci])]
-            free = partner[sel[:, 0] - o0] < 0
-            partner[sel[free, 0] - o0] = Q[sel[free, 1]]
-        near = partner >= 0
-        if near.all():  # lies within tol of kept curves everywhere: adds nothing, however short
-            stats["n_chains_dropped"] += 1
-            by_boundary = (bpartner[o0:o1] >= 0).all()
-            stats["dup_dropped_near_boundary" if by_boundary else "dup_dropped_near_crest"] += 1
-            continue
-        seg = np.linalg.norm(P[c.vertices[1:]] - P[c.vertices[:-1]], axis=1)
-        # a curve hovering at about tol flickers in and out: close gaps no longer than tol
-        for g0, g1 in _runs(~near):
-            if g0 > 0 and g1 < len(near) - 1 and seg[g0 - 1:g1 + 1].sum() <= tol:
-                near[g0:g1 + 1] = True
-        keep_e = np.ones(len(seg), dtype=bool)  # edge j joins vertices j and j+1
-        cuts = {}  # vertex index where a kept piece ends at a dropped run -> partner vertex
-        for i0, i1 in _runs(near):
-            if seg[i0:i1].sum() < min_run:
-                continue  # a meeting, not a doubling
-            stats["n_duplicate_runs"] += 1
-            keep_e[i0:i1] = False
-            if i0 > 0:
-                cuts[i0] = partner[i0]
-            if i1 < len(seg):
-                cuts[i1] = partner[i1]
-        if not keep_e.any():
-            stats["n_chains_dropped"] += 1
-            stats["dup_dropped_all_runs"] += 1
-            continue
-        stats["dup_chains_kept"] += 1
-        for e0, e1 in _runs(keep_e):
-            pieces.append((c.vertices[e0:e1 + 2], np.asarray(c.edge_kind[e0:e1 + 1])))
-            alive[o0 + e0:o0 + e1 + 2] = True
-            if e0 in cuts:
-                connect.append((len(pieces) - 1, True, c.vertices[e0], cuts[e0]))
-            if e1 + 1 in cuts:
-                connect.append((len(pieces) - 1, False, c.vertices[e1 + 1], cuts[e1 + 1]))
+        pieces.append((c.vertices[e0:e1 + 2], np.asarray(c.edge_kind[e0:e1 + 1])))
+        if cut0:
+            connect.append((len(pieces) - 1, True, c.vertices[e0], cut_at[qstart[ci] + e0]))
+        if cut1:
+            connect.append((len(pieces) - 1, False, c.vertices[e1 + 1], cut_at[qstart[ci] + e1 + 1]))
     # reconnect cut ends to the curve they doubled by the shortest mesh path
     if connect:
         src = np.unique([s for _, _, s, _ in connect])
@@ -271,6 +241,103 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
                 pieces[pi] = (np.r_[verts, route[1:]], np.r_[kinds, k])
             stats["n_reconnections"] += 1
     return pieces, stats
+
+
+@njit(cache=True)
+def _near_runs(order, qstart, bpartner, ptr, to, Q, rank, qchain, seg, tol, min_run):
+    """The near-duplicate decisions of :func:`remove_near_duplicates`, chain by chain in
+    ``order`` (strongest first: a chain is near only what stronger chains kept). The run sums
+    are numpy's (:func:`swfg.npsum.npsum`), so every comparison with ``tol`` and ``min_run``
+    decides as the numpy loop it replaces (~100 µs a chain there, the search's merges ~85
+    chains a candidate).
+
+    Parameters
+    ----------
+    order : (c,) chains, strongest first; qstart : (c + 1,) offsets of their vertices in ``Q``
+    bpartner : (q,) the boundary vertex near each occurrence, -1 none
+    ptr, to : the occurrences near each occurrence (CSR over ``Q``), other chains, same side
+    Q : (q,) the chains' vertices; rank : (c,) position of each chain in ``order``
+    qchain : (q,) chain of each occurrence; seg : (q - 1,) length of the step from each
+        occurrence to the next (within a chain)
+
+    Returns
+    -------
+    status : (c,) 0 kept, dropped: 1 near boundaries everywhere, 2 near kept curves everywhere,
+        3 nothing left once its doubling runs are cut out
+    runs : (r, 5) kept pieces in order: chain, first and last edge, cut at the start, at the end
+    cut_at : (q,) the partner vertex a piece's cut end reconnects to (-1 elsewhere)
+    n_runs : doubling runs cut out
+    """
+    nq = Q.shape[0]
+    alive = np.zeros(nq, np.bool_)
+    status = np.zeros(order.shape[0], np.int64)
+    runs = np.empty((nq, 5), np.int64)
+    cut_at = np.full(nq, -1, np.int64)
+    partner = bpartner.copy()
+    nr, n_runs = 0, 0
+    for ci in order:
+        o0, o1 = qstart[ci], qstart[ci + 1]
+        n = o1 - o0
+        for i in range(o0, o1):  # every eligible partner of a vertex without a boundary one: the last
+            if bpartner[i] < 0:
+                for t in range(ptr[i], ptr[i + 1]):
+                    j = to[t]
+                    if alive[j] and rank[qchain[j]] < rank[ci]:
+                        partner[i] = Q[j]
+        near = partner[o0:o1] >= 0
+        if near.all():
+            status[ci] = 1 if (bpartner[o0:o1] >= 0).all() else 2
+            continue
+        s = seg[o0:o1 - 1] if n > 1 else seg[0:0]
+        # close gaps no longer than tol between near stretches
+        g = 0
+        while g < n:
+            if near[g]:
+                g += 1
+                continue
+            g1 = g
+            while g1 + 1 < n and not near[g1 + 1]:
+                g1 += 1
+            if g > 0 and g1 < n - 1 and npsum(s[g - 1:g1 + 1]) <= tol:
+                near[g:g1 + 1] = True
+            g = g1 + 1
+        keep = np.ones(max(n - 1, 0), np.bool_)
+        cut = np.zeros(n, np.bool_)
+        i0 = 0
+        while i0 < n:
+            if not near[i0]:
+                i0 += 1
+                continue
+            i1 = i0
+            while i1 + 1 < n and near[i1 + 1]:
+                i1 += 1
+            if not npsum(s[i0:i1]) < min_run:  # a doubling, not a meeting
+                n_runs += 1
+                keep[i0:i1] = False
+                if i0 > 0:
+                    cut[i0] = True
+                    cut_at[o0 + i0] = partner[o0 + i0]
+                if i1 < n - 1:
+                    cut[i1] = True
+                    cut_at[o0 + i1] = partner[o0 + i1]
+            i0 = i1 + 1
+        if not keep.any():
+            status[ci] = 3
+            continue
+        e0 = 0
+        while e0 < n - 1:
+            if not keep[e0]:
+                e0 += 1
+                continue
+            e1 = e0
+            while e1 + 1 < n - 1 and keep[e1 + 1]:
+                e1 += 1
+            runs[nr, 0], runs[nr, 1], runs[nr, 2] = ci, e0, e1
+            runs[nr, 3], runs[nr, 4] = cut[e0], cut[e1 + 1]
+            nr += 1
+            alive[o0 + e0:o0 + e1 + 2] = True
+            e0 = e1 + 1
+    return status, runs[:nr], cut_at, n_runs
 
 
 def corner_indices(P, chains, angle_deg=60.0, window=0.02) -> list[np.ndarray]:

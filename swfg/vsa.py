@@ -24,6 +24,7 @@ from numba import njit
 
 from .graph import unique_keys
 from .mesh import Topology
+from .npsum import npsum
 from .params import check, is_number
 from .spatial import morton_order
 
@@ -735,59 +736,6 @@ def split_faces(topo: Topology, idx, r: int = 0, max_iter: int = 10, scratch=Non
 
 
 @njit(cache=True)
-def _sum_block(a, lo, n):
-    """numpy's pairwise-summation leaf (n ≤ 128): eight accumulators, then the rest."""
-    if n < 8:
-        res = 0.0
-        for i in range(lo, lo + n):
-            res += a[i]
-        return res
-    r = a[lo:lo + 8].copy()
-    i = 8
-    while i < n - (n % 8):
-        for j in range(8):
-            r[j] += a[lo + i + j]
-        i += 8
-    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-    while i < n:
-        res += a[lo + i]
-        i += 1
-    return res
-
-
-@njit(cache=True)
-def _pairwise_sum(a):
-    """``a.sum()`` with numpy's pairwise summation (the same additions in the same order, so the
-    same bits as ``np.sum`` on a contiguous float64 array). Its recursion runs on an explicit
-    stack: a recursive kernel segfaulted when numba loaded it from its cache."""
-    lo_s, n_s = np.empty(64, np.int64), np.empty(64, np.int64)
-    stage, left = np.zeros(64, np.int64), np.zeros(64)
-    sp, ret = 0, 0.0
-    lo_s[0], n_s[0] = 0, a.shape[0]
-    while sp >= 0:
-        if n_s[sp] <= 128:
-            ret = _sum_block(a, lo_s[sp], n_s[sp])
-            sp -= 1
-            while sp >= 0:  # hand the result up: a left half starts its right half, a right half adds
-                if stage[sp] == 1:
-                    left[sp], stage[sp] = ret, 2
-                    n2 = n_s[sp] // 2
-                    n2 -= n2 % 8
-                    lo_s[sp + 1], n_s[sp + 1], stage[sp + 1] = lo_s[sp] + n2, n_s[sp] - n2, 0
-                    sp += 1
-                    break
-                ret = left[sp] + ret
-                sp -= 1
-        else:
-            n2 = n_s[sp] // 2
-            n2 -= n2 % 8
-            stage[sp] = 1
-            lo_s[sp + 1], n_s[sp + 1], stage[sp + 1] = lo_s[sp], n2, 0
-            sp += 1
-    return ret
-
-
-@njit(cache=True)
 def _fit_k(labels, normals, areas, k, qf):
     """:func:`fit_proxies` in numba (same operations in the same order; ``qf`` the face
     quantum of the weak-region fallback)."""
@@ -838,12 +786,12 @@ def _split2(normals, areas, nbr, max_iter, tol, qf, qe):
         if lab[f] < 0:
             return lab
     P = _fit_k(lab, normals, areas, 2, qf)
-    e = _pairwise_sum(_face_errors(lab, normals, areas, P))
+    e = npsum(_face_errors(lab, normals, areas, P))
     for _ in range(max_iter):  # lloyd()
         seeds = _best_faces(lab, normals, areas, P, qf)
         new = _flood(seeds, P, geo, nbr, order, np.full(m, -1, np.int64), qf, 1)
         P2 = _fit_k(new, normals, areas, 2, qf)
-        e_new = _pairwise_sum(_face_errors(new, normals, areas, P2))
+        e_new = npsum(_face_errors(new, normals, areas, P2))
         if np.round(e_new / qe) * qe > np.round(e / qe) * qe:
             break
         lab, P = new, P2
