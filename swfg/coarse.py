@@ -44,12 +44,14 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
     -------
     Vs, Fs, frame : the coarse mesh's vertices (in the grid frame) and faces, and the frame
         ``(origin, q)`` (None when the coarse mesh is the mesh itself)
+    topo : the coarse mesh's Topology, its adjacency built by the validation (None when the
+        coarse mesh is the mesh itself)
     """
     from .errors import MeshError
-    from .mesh import validate
+    from .mesh import validated_topology
 
     if max_faces is None or len(F) <= max_faces:
-        return V, F, None
+        return V, F, None, None
     from .process import Forked
 
     frame = grid_frame(V)
@@ -65,11 +67,11 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
         with Forked(_decimate, Vq, F32, target) as child:
             Vs, Fs = child.result()
         try:
-            Vs, Fs, _ = validate(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)
+            Vs, Fs, _, topo = validated_topology(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)
         except MeshError:
             continue
-        return Vs, Fs, frame
-    return V, F, None
+        return Vs, Fs, frame, topo
+    return V, F, None, None
 
 
 def _decimate(Vq, F32, target: int):

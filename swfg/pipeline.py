@@ -266,12 +266,11 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     mesh : (Vs, Fs, topo_s, frame) the proxy mesh the candidates and the objective were computed
         on, and its grid frame (:func:`swfg.coarse.coarse_mesh`)
     """
-    from .mesh import Topology
     from .process import Worker
 
     s = p.search
-    Vs, Fs, frame = coarse_mesh(V, F, s.proxy_faces, "search proxy")
-    ts = Topology(Vs, Fs) if frame is not None else topo
+    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy")
+    ts = topo if ts is None else ts
     # the features of every proxy candidate need it; computed once
     cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)

@@ -887,10 +887,9 @@ def coarse_start(topo: Topology, k: int, params: VSAParams, seed: int = 0):
 
     from .coarse import coarse_mesh, transfer_labels
 
-    Vs, Fs, frame = coarse_mesh(topo.V, topo.F, max(params.coarse_faces, 50 * k), "VSA's coarse mesh")
+    Vs, Fs, frame, ts = coarse_mesh(topo.V, topo.F, max(params.coarse_faces, 50 * k), "VSA's coarse mesh")
     if frame is None:
         return None
-    ts = Topology(Vs, Fs)
     labels, _, _ = vsa(ts, min(k, len(Fs)), replace(params, coarse_above=None), seed=seed)
     return transfer_labels(ts, labels, topo, frame)
 

@@ -15,17 +15,20 @@ def test_coarse_mesh_is_a_valid_decimation_or_the_mesh_itself():
     tm = trimesh.creation.icosphere(subdivisions=5)  # 20480 faces
     V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
     V = normalize(V)[0]
-    Vs, Fs, frame = coarse_mesh(V, F, 2000)
+    Vs, Fs, frame, topo = coarse_mesh(V, F, 2000)
     assert frame is not None and 1500 <= len(Fs) <= 2000
+    fresh = Topology(Vs, Fs)  # the validation's topology is the coarse mesh's own
+    assert np.array_equal(topo.V, Vs) and np.array_equal(topo.F, Fs)
+    assert np.array_equal(topo.edges, fresh.edges) and np.array_equal(topo.face_neighbors, fresh.face_neighbors)
     Vs = Vs + frame[0]  # back from the grid frame
     Topology(Vs, Fs)  # builds: manifold
     assert np.abs(np.linalg.norm(Vs - Vs.mean(0), axis=1) - np.linalg.norm(V - V.mean(0), axis=1).mean()).max() < 0.02
     same = coarse_mesh(V, F, 50_000)
-    assert same[0] is V and same[1] is F and same[2] is None
+    assert same[0] is V and same[1] is F and same[2] is None and same[3] is None
     assert coarse_mesh(V, F, None)[2] is None
     # last-bit noise of the input gives the same coarse mesh (the decimator sees grid coordinates)
     W = V * (1 + 2e-16 * np.random.default_rng(0).standard_normal(V.shape))
-    Ws, Gs, _ = coarse_mesh(W, F, 2000)
+    Ws, Gs, _, _ = coarse_mesh(W, F, 2000)
     assert np.array_equal(Gs, Fs) and np.abs(Ws + frame[0] - Vs).max() < 1e-12
 
 
@@ -38,7 +41,7 @@ def test_transfer_labels_follows_the_nearest_coarse_face():
     V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), "sphere")
     V = normalize(V)[0]
     topo = Topology(V, F)
-    Vs, Fs, frame = coarse_mesh(V, F, 600)
+    Vs, Fs, frame, _ = coarse_mesh(V, F, 600)
     ts = Topology(Vs, Fs)
     octant = lambda c: (c[:, 0] > 0) + 2 * (c[:, 1] > 0) + 4 * (c[:, 2] > 0)  # noqa: E731
     got = transfer_labels(ts, octant(ts.face_centroids + frame[0]), topo, frame)
@@ -58,8 +61,8 @@ def test_coarse_mesh_ignores_last_bit_noise_on_tied_shapes(name):
           trimesh.creation.annulus(r_min=0.5, r_max=1.0, height=0.3, sections=24).subdivide().subdivide())
     V, F, _ = validate(np.asarray(tm.vertices), np.asarray(tm.faces), name)
     V = normalize(V)[0]
-    Vs, Fs, _ = coarse_mesh(V, F, len(F) // 5)
+    Vs, Fs, _, _ = coarse_mesh(V, F, len(F) // 5)
     for seed in range(3):
         W = V * (1 + 2e-16 * np.random.default_rng(seed).standard_normal(V.shape))
-        Ws, Gs, _ = coarse_mesh(W, F, len(F) // 5)
+        Ws, Gs, _, _ = coarse_mesh(W, F, len(F) // 5)
         assert np.array_equal(Gs, Fs) and np.array_equal(Ws, Vs)
