@@ -68,7 +68,10 @@ class SearchParams:
     proxy_faces : the search runs on the mesh decimated to at most this many faces (None: on
         the mesh itself); the chosen n is then extracted at full resolution. 5000 faces keep the
         CAD features of the stand-ins and HexMe parts (chosen n and final H compared in the
-        README) at ~0.1 s per candidate
+        README) at ~55-85 ms of CPU per candidate. Smaller proxies were tried and not taken:
+        3000 faces gave a final H 1.32x worse on the HexMe parts (geometric mean); 4000 faces
+        0.89x on the stand-ins and 1.01x on the parts, but per model from 0.16x to 9.8x (tap
+        0.0052 -> 0.051; a bridge part stopped at n = 10, H 4.1x) and no fewer candidates
     confirm : full-resolution confirmation (:func:`confirm`): the proxy's choice and then every
         ``coarse``-th larger grid n are extracted and scored on the mesh itself until ``confirm``
         of them in a row leave the choice unchanged (0: the proxy's choice is extracted once and
