@@ -72,8 +72,9 @@ def near_faces_sq(P, V, F, face, neighbors, steps=0):
     ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none), then of the
     faces met on a walk of at most ``steps`` moves, each to the neighbour nearest the point
     (not the face just left) while that one is no farther than the faces seen: ties move on
-    too, round the fan of a vertex nearest the point; inf when ``face[i]`` is -1. An upper bound of the
-    squared distance to the surface ``(V, F)``.
+    too, round the fan of a vertex nearest the point; inf when ``face[i]`` is -1. Every value
+    is some face's distance, so the result is an upper bound of the squared distance to the
+    surface ``(V, F)``.
 
     The walk finds the face a point lies on when the surface slid along itself (a flat region
     whose reconstruction moved its inner vertices within the plane: 40 % of the raised
@@ -97,6 +98,6 @@ def near_faces_sq(P, V, F, face, neighbors, steps=0):
             if nxt < 0 or dn > best:
                 break
             best = min(best, dn)
-            prev, g = g, nxt  # a tie moves on too: round a vertex nearest the point
+            prev, g = g, nxt  # a tie moves on too: round a vertex nearest the point (capped by steps)
         out[i] = best
     return out

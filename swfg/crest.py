@@ -158,9 +158,10 @@ def _simple_path(seq, closed):
 
 
 def _simple_paths(seq, start, lens, closed) -> list[np.ndarray]:
-    """:func:`_simple_path` of each chain ``seq[start[i]:start[i] + lens[i]]`` (``closed[i]``):
-    the open chains that repeat no vertex once consecutive repeats are dropped at once, the
-    others one by one."""
+    """:func:`_simple_path` of each chain ``seq[start[i]:start[i] + lens[i]]`` (``closed[i]``).
+    An open chain that repeats no vertex once its consecutive repeats are dropped is that
+    sequence: those are done together, in numpy; closed chains and chains with a loop to cut
+    out go through :func:`_simple_path` one by one."""
     seq = np.asarray(seq, dtype=np.int64)
     owner = np.repeat(np.arange(len(lens)), lens)
     keep = np.ones(len(seq), dtype=bool)

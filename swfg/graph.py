@@ -177,4 +177,3 @@ def segment_sums(x: np.ndarray, starts: np.ndarray, lengths: np.ndarray) -> np.n
         sel = np.flatnonzero(lengths == n)
         out[sel] = x[starts[sel, None] + np.arange(n)].sum(axis=1)
     return out
-

@@ -278,7 +278,9 @@ def _near_runs(order, qstart, bpartner, ptr, to, Q, rank, qchain, seg, tol, min_
     for ci in order:
         o0, o1 = qstart[ci], qstart[ci + 1]
         n = o1 - o0
-        for i in range(o0, o1):  # every eligible partner of a vertex without a boundary one: the last
+        # a vertex without a boundary partner takes the last eligible crest partner (pairs' order),
+        # as the numpy fancy assignment this replaces did
+        for i in range(o0, o1):
             if bpartner[i] < 0:
                 for t in range(ptr[i], ptr[i + 1]):
                     j = to[t]

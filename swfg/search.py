@@ -359,9 +359,10 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     its mesh, in order), most samples skip the AABB query: the distance from a sample on face f
     to the other mesh's face f, that face's neighbours and the faces of a short walk towards the
     sample (:func:`swfg.closest.near_faces_sq`) is an upper bound, equal to the exact distance
-    for 99.2-99.99 % of the samples of the stand-ins' candidates; the exact distance is queried only, largest bounds first, until every sample
-    left has a bound below the order statistics the quantile reads. The rest count as 0, which
-    cannot change those order statistics, so the value is the same to the last bit.
+    for 99.2-99.99 % of the samples of the stand-ins' candidates; the exact distance is queried
+    only, largest bounds first, until every sample left has a bound below the order statistics
+    the quantile reads. The rest count as 0, which cannot change those order statistics, so the
+    value is the same to the last bit (and does not depend on how tight the bound is).
 
     Parameters
     ----------

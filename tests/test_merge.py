@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from swfg.merge import (EXTENSION, FEATURE, Chain, corner_indices, invariant_violations, merge_wireframe,
                         patch_boundary_edges, remove_near_duplicates, split_at)
@@ -171,3 +173,81 @@ def test_drop_reasons_add_up():
     assert st["n_chains_dropped"] == st["dup_dropped_near_boundary"] + st["dup_dropped_near_crest"] + \
         st["dup_dropped_all_runs"] == 2
     assert st["dup_chains_kept"] == 2
+
+
+def _near_runs_reference(order, qstart, bpartner, pairs, Q, rank, qchain, seg, tol, min_run):
+    """The per-chain numpy loop that :func:`swfg.merge._near_runs` replaced (as it was, less
+    the pieces' assembly): status, kept runs, cut partners, doubling runs."""
+    def runs(mask):
+        d = np.diff(np.r_[0, mask.astype(np.int8), 0])
+        return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1))
+
+    alive = np.zeros(len(Q), dtype=bool)
+    status, kept, cut_at, n_runs = np.zeros(len(order), dtype=np.int64), [], {}, 0
+    for ci in order:
+        o0, o1 = qstart[ci], qstart[ci + 1]
+        partner = bpartner[o0:o1].copy()
+        if len(pairs):
+            sel = pairs[np.searchsorted(pairs[:, 0], o0):np.searchsorted(pairs[:, 0], o1)]
+            sel = sel[alive[sel[:, 1]] & (rank[qchain[sel[:, 1]]] < rank[ci])]
+            free = partner[sel[:, 0] - o0] < 0
+            partner[sel[free, 0] - o0] = Q[sel[free, 1]]
+        near = partner >= 0
+        if near.all():
+            status[ci] = 1 if (bpartner[o0:o1] >= 0).all() else 2
+            continue
+        s = seg[o0:o1 - 1]
+        for g0, g1 in runs(~near):
+            if g0 > 0 and g1 < len(near) - 1 and s[g0 - 1:g1 + 1].sum() <= tol:
+                near[g0:g1 + 1] = True
+        keep, cuts = np.ones(len(s), dtype=bool), {}
+        for i0, i1 in runs(near):
+            if s[i0:i1].sum() < min_run:
+                continue
+            n_runs += 1
+            keep[i0:i1] = False
+            if i0 > 0:
+                cuts[i0] = partner[i0]
+            if i1 < len(s):
+                cuts[i1] = partner[i1]
+        if not keep.any():
+            status[ci] = 3
+            continue
+        for e0, e1 in runs(keep):
+            kept.append((ci, e0, e1, e0 in cuts, e1 + 1 in cuts))
+            alive[o0 + e0:o0 + e1 + 2] = True
+        cut_at.update({o0 + i: v for i, v in cuts.items()})
+    return status, kept, cut_at, n_runs
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.integers(1, 14), min_size=1, max_size=7), st.integers(0, 2**32 - 1))
+def test_near_runs_kernel_decides_as_the_numpy_loop(lengths, seed):
+    from swfg.merge import _near_runs
+
+    rng = np.random.default_rng(seed)
+    qstart = np.r_[0, np.cumsum(lengths)].astype(np.int64)
+    q = int(qstart[-1])
+    Q = rng.integers(0, 40, q)
+    qchain = np.repeat(np.arange(len(lengths)), lengths)
+    bpartner = np.where(rng.random(q) < rng.random(), rng.integers(100, 140, q), -1)
+    i, j = np.triu_indices(q, 1)
+    pick = (qchain[i] != qchain[j]) & (rng.random(len(i)) < 3.0 / q)
+    pairs = np.stack([i[pick], j[pick]], axis=1)
+    pairs = np.r_[pairs, pairs[:, ::-1]].reshape(-1, 2)
+    pairs = pairs[np.argsort(pairs[:, 0], kind="stable")]
+    seg = rng.choice([1e-3, 0.01, 0.02, 0.05, 0.1], q) * (1 + 1e-3 * rng.random(q))  # around tol and min_run
+    strength = rng.integers(0, 3, len(lengths)).astype(float)  # ties: the stable order decides
+    order = np.argsort(-strength, kind="stable")
+    rank = np.empty(len(lengths), dtype=np.int64)
+    rank[order] = np.arange(len(lengths))
+    tol, min_run = 0.03, float(rng.choice([0.0, 0.03, 0.09]))
+    ptr = np.zeros(q + 1, dtype=np.int64)
+    np.cumsum(np.bincount(pairs[:, 0], minlength=q), out=ptr[1:])
+    status, kept, cut_at, n_runs = _near_runs(order, qstart, bpartner, ptr, np.ascontiguousarray(pairs[:, 1]), Q,
+                                              rank, qchain, seg[:-1], tol, min_run)
+    ref = _near_runs_reference(order, qstart, bpartner, pairs, Q, rank, qchain, seg[:-1], tol, min_run)
+    assert status.tolist() == ref[0].tolist() and n_runs == ref[3]
+    assert [tuple(map(int, r[:3])) + (bool(r[3]), bool(r[4])) for r in kept] == [
+        (int(a), int(b), int(c), bool(d), bool(e)) for a, b, c, d, e in ref[1]]
+    assert {int(k): int(cut_at[k]) for k in np.flatnonzero(cut_at >= 0)} == {int(k): int(v) for k, v in ref[2].items()}
