@@ -358,22 +358,21 @@ def corner_indices(P, chains, angle_deg=60.0, window=0.02) -> list[np.ndarray]:
     """
     out = [np.empty(0, dtype=np.int64) for _ in chains]
     # all chains in one array; closed ones tripled for the wrap-around, and arc length jumping by
-    # more than the window between chains so no look-up reaches into a neighbouring chain
-    seqs, own, centre = [], [], []
-    for i, (v, closed) in enumerate(chains):
-        body = v[:-1] if closed else v
-        k = len(body)
-        if k < 3:
-            continue
-        seqs.append(np.concatenate([body] * 3) if closed else body)
-        own.append(np.full(len(seqs[-1]), i))
-        mid = np.zeros(len(seqs[-1]), dtype=bool)
-        mid[k:2 * k] = closed
-        mid[1:k - 1] |= not closed
-        centre.append(mid)
-    if not seqs:
+    # more than the window between chains so no look-up reaches into a neighbouring chain.
+    # Built by index arithmetic, not chain by chain (the search merges ~500 chains a candidate)
+    shut = np.fromiter((c for _, c in chains), dtype=bool, count=len(chains))
+    body = np.fromiter((len(v) for v, _ in chains), dtype=np.int64, count=len(chains)) - shut
+    use = np.flatnonzero(body >= 3)  # body: the chain's vertices, a closed one's end once
+    if not len(use):
         return out
-    seq, own, centre = np.concatenate(seqs), np.concatenate(own), np.concatenate(centre)
+    flat = np.concatenate([chains[i][0] for i in use])
+    start = np.concatenate(([0], np.cumsum(body[use] + shut[use])[:-1]))  # each chain's verts in flat
+    n = np.where(shut[use], 3 * body[use], body[use])  # its positions in seq
+    own = np.repeat(use, n)
+    pos = np.arange(int(n.sum())) - np.repeat(np.concatenate(([0], np.cumsum(n)[:-1])), n)
+    kk = body[own]
+    seq = flat[np.repeat(start, n) + pos % kk]
+    centre = np.where(shut[own], (pos >= kk) & (pos < 2 * kk), (pos >= 1) & (pos < kk - 1))
     X = P[seq]
     step = np.linalg.norm(np.diff(X, axis=0), axis=1)
     new_chain = own[1:] != own[:-1]
@@ -464,7 +463,8 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     deg = np.bincount(topo.edges[used].ravel(), minlength=len(P))
     cuts = [np.union1d(c, [0]).astype(np.int64) if closed and deg[v[0]] != 2 and len(c) else c
             for (v, closed), c in zip(chained, cuts)]
-    parts = [part for (verts, closed), cut in zip(chained, cuts) for part in split_at(verts, closed, cut)]
+    parts = [part for (verts, closed), cut in zip(chained, cuts)
+             for part in (split_at(verts, closed, cut) if len(cut) else (verts,))]
     # kind of each part: the kind holding most of its length
     curves = []
     if parts:
