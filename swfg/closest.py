@@ -97,7 +97,7 @@ def near_faces_sq(P, V, F, face, neighbors, steps=0):
                         nxt, dn = h, d
             if nxt < 0 or dn > best:
                 break
-            best = min(best, dn)
+            best = dn
             prev, g = g, nxt  # a tie moves on too: round a vertex nearest the point (capped by steps)
         out[i] = best
     return out

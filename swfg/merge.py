@@ -196,13 +196,10 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     order = np.argsort([-c.strength for c in chains], kind="stable")
     rank = np.empty(len(chains), dtype=np.int64)
     rank[order] = np.arange(len(chains))
-    ptr = np.zeros(len(Q) + 1, dtype=np.int64)  # each occurrence's partners, in pairs' order
-    if len(pairs):
-        np.cumsum(np.bincount(pairs[:, 0], minlength=len(Q)), out=ptr[1:])
-    to = pairs[:, 1] if len(pairs) else np.zeros(0, dtype=np.int64)
-    status, runs, cut_at, n_runs = _near_runs(
-        order.astype(np.int64), qstart.astype(np.int64), bpartner, ptr, np.ascontiguousarray(to, dtype=np.int64),
-        Q.astype(np.int64), rank, qchain.astype(np.int64), seg_all, float(tol), float(min_run))
+    # each occurrence's partners (CSR, in pairs' order)
+    ptr = np.concatenate(([0], np.cumsum(np.bincount(pairs[:, 0], minlength=len(Q)))))
+    status, runs, cut_at, n_runs = _near_runs(order, qstart, bpartner, ptr, np.ascontiguousarray(pairs[:, 1]),
+                                              Q.astype(np.int64), rank, qchain, seg_all, float(tol), float(min_run))
     stats["n_duplicate_runs"] = int(n_runs)
     for code, name in ((1, "dup_dropped_near_boundary"), (2, "dup_dropped_near_crest"), (3, "dup_dropped_all_runs")):
         stats[name] = int((status == code).sum())
@@ -290,7 +287,7 @@ def _near_runs(order, qstart, bpartner, ptr, to, Q, rank, qchain, seg, tol, min_
         if near.all():
             status[ci] = 1 if (bpartner[o0:o1] >= 0).all() else 2
             continue
-        s = seg[o0:o1 - 1] if n > 1 else seg[0:0]
+        s = seg[o0:o1 - 1]  # n >= 1 here: an empty chain is near everywhere
         # close gaps no longer than tol between near stretches
         g = 0
         while g < n:
@@ -463,8 +460,7 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
     deg = np.bincount(topo.edges[used].ravel(), minlength=len(P))
     cuts = [np.union1d(c, [0]).astype(np.int64) if closed and deg[v[0]] != 2 and len(c) else c
             for (v, closed), c in zip(chained, cuts)]
-    parts = [part for (verts, closed), cut in zip(chained, cuts)
-             for part in (split_at(verts, closed, cut) if len(cut) else (verts,))]
+    parts = [part for (verts, closed), cut in zip(chained, cuts) for part in split_at(verts, closed, cut)]
     # kind of each part: the kind holding most of its length
     curves = []
     if parts:

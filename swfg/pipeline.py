@@ -101,29 +101,8 @@ def _mesh_edge_paths(topo, chains) -> np.ndarray:
     return np.bincount(owner, weights=bad, minlength=len(chains)) == 0
 
 
-def traced_lines(topo, curv, labels, p: SWFGParams, stages: dict):
-    """The crest lines of the patch interiors that are mesh-edge paths (§3.3.2; ``crest_s``).
-
-    Returns
-    -------
-    lines : list of :class:`swfg.crest.CrestLine`
-    n_invalid : lines traced but dropped for not following mesh edges
-    on_boundary : (n_edges,) bool, the patch-boundary edges (:func:`swfg.merge.patch_boundary_mask`)
-    """
-    t0 = time.perf_counter()
-    on_boundary = patch_boundary_mask(topo, labels)
-    strip = on_boundary[topo.face_edges].any(axis=1)
-    lines = []
-    if p.features.kinds:  # empty: the crest-line stage is off
-        lines = [c for c in crest_lines(topo, curv, faces=~strip, kinds=p.features.kinds) if len(c.vertices) >= 2]
-    valid = _mesh_edge_paths(topo, [c.vertices for c in lines])
-    stages["crest_s"] = time.perf_counter() - t0
-    return [c for c, ok in zip(lines, valid) if ok], int((~valid).sum()), on_boundary
-
-
 def features(topo, curv, labels, p: SWFGParams, stages: dict):
-    """Crest lines of the patch interiors (:func:`traced_lines`), β-filtered, with joined
-    extensions, as merge chains.
+    """Crest lines of the patch interiors, β-filtered, with joined extensions, as merge chains.
 
     Returns
     -------
@@ -131,7 +110,15 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
     stats : counts of each step
     """
     diag = topo.diagonal
-    lines, n_invalid, on_boundary = traced_lines(topo, curv, labels, p, stages)
+    t0 = time.perf_counter()
+    on_boundary = patch_boundary_mask(topo, labels)
+    strip = on_boundary[topo.face_edges].any(axis=1)
+    lines = []
+    if p.features.kinds:  # empty: the crest-line stage is off
+        lines = [c for c in crest_lines(topo, curv, faces=~strip, kinds=p.features.kinds) if len(c.vertices) >= 2]
+    valid = _mesh_edge_paths(topo, [c.vertices for c in lines])
+    n_invalid = int((~valid).sum())
+    lines = [c for c, ok in zip(lines, valid) if ok]
     t1 = time.perf_counter()
     kept = filter_beta_per_patch(topo, curv, labels, lines, p.features.beta_l_ref)
     t2 = time.perf_counter()
@@ -154,7 +141,7 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
         if e1 is not None:
             v, kind = np.r_[v, e1.vertices[1:]], np.r_[kind, np.full(len(e1.vertices) - 1, EXTENSION)]
         chains.append(Chain(vertices=v, edge_kind=kind, strength=c.rms_integral))
-    stages.update(filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
+    stages.update(crest_s=t1 - t0, filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
     stats = {"n_crest_lines": len(lines) + n_invalid, "n_crest_invalid": n_invalid,
              "n_crest_kept": len(kept), "n_crest_removed_beta": len(lines) - len(kept),
              "n_extensions_tried": len(exts), "n_extensions_joined": len(by_end),
@@ -180,13 +167,9 @@ def partition(topo, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return Candidate(n=n, raw=raw, labels=labels, curves=[], stats=steps, stages=stages)
 
 
-def with_chains(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its merge chains (``cand.chains``: crest lines traced,
-    β-filtered and extended, :func:`features`), after the optional boundary straightening: the
-    part of :func:`complete` before the merge, which a search builds beside the partition
-    (:func:`search_patches`).
-    ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
-    computed alongside the patches, :func:`extract`).
+def with_features(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+    """``cand`` (:func:`partition`) with its feature chains (``cand.chains``, :func:`features`),
+    after the optional boundary straightening: the part of :func:`complete` before the merge.
 
     With ``p.boundaries.straighten`` the patch labels are straightened (:mod:`swfg.straighten`)
     **in place**, so the labels saved and drawn as the patches stay the partition the curves
@@ -205,9 +188,10 @@ def with_chains(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
 
 
 def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
-    """``cand`` (:func:`partition`) with its curves: its merge chains (:func:`with_chains`,
-    unless made) merged into one wireframe graph with sharp flags; completed in place and
-    returned. ``curv`` as for :func:`with_chains`.
+    """``cand`` (:func:`partition`) with its curves: its features (:func:`with_features`, unless
+    done) merged into one wireframe graph with sharp flags; completed in place and returned.
+    ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
+    computed alongside the patches, :func:`extract`).
 
     ``cand.stats`` gains the provenance of the curves, one count per step and reason (the
     ablation reads these names): crest lines ``n_crest_lines`` traced → ``n_crest_invalid`` (not
@@ -223,7 +207,7 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     there is no minimum-length filter in SWFG's merge.
     """
     if cand.chains is None:
-        with_chains(topo, curv, p, cand)
+        with_features(topo, curv, p, cand)
     curv = curv() if callable(curv) else curv
     t0 = time.perf_counter()
     tol = p.merge.tolerance(topo)
@@ -245,7 +229,7 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
 
 
 def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
-    """A search candidate merged (:func:`complete`) and its objective: ``(value, candidate)``."""
+    """A search candidate completed and its objective: ``(value, candidate)``."""
     cand = complete(topo, curv, p, cand)
     return float(objective(cand)), cand
 
@@ -255,7 +239,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
     proxy). With ``workers`` 2 each candidate's merge and objective are computed in a forked
     worker while the next candidate's patches, crest lines, β filter and extensions are computed
-    here (:func:`with_chains`; the split nearest to equal halves on the stand-ins' proxy meshes:
+    here (:func:`with_features`; the split nearest to equal halves on the stand-ins' proxy meshes:
     the worker's half was 1.2-1.9x the other's with the β filter and extensions on its side; the
     same candidates and values, :func:`swfg.search.search`'s ``ahead``).
 
@@ -276,7 +260,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
-        chosen, curve, _ = search_mod.search(lambda n, warm: with_chains(ts, cs, p, partition(ts, p, n, warm)),
+        chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
 

@@ -127,9 +127,8 @@ class Candidate:
     curves : list of swfg.wireframe.Curve, sharp flags set
     stats : counts of the feature and merge steps
     stages : wall time of each stage that built it, ``{name_s: seconds}``
-    chains : the merge chains (crest lines β-filtered and extended,
-        :func:`swfg.pipeline.with_chains`) while the candidate is between them and the merge
-        (:func:`swfg.pipeline.complete`), else None
+    chains : the feature chains (``swfg.merge.Chain``) while the candidate is between its
+        features and their merge into ``curves`` (:func:`swfg.pipeline.complete`), else None
     """
 
     n: int

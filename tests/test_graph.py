@@ -116,6 +116,7 @@ def test_chain_steps_are_each_chains_consecutive_pairs(seqs):
 @given(st.lists(st.integers(0, 300), max_size=12), st.integers(0, 2**32 - 1))
 def test_segment_sums_are_numpys_sums_to_the_bit(lengths, seed):
     # numpy's 1-D sum is pairwise from 8 values up: a running sum would differ in the last bits
+    lengths = lengths + lengths[:3]  # several segments of one length: summed as rows together
     rng = np.random.default_rng(seed)
     x = rng.random(sum(lengths) + 3) * 10.0 ** rng.integers(-6, 6, sum(lengths) + 3)
     starts = np.cumsum([0] + lengths[:-1]) + 1 if lengths else np.zeros(0, dtype=np.int64)
