@@ -29,7 +29,7 @@ def to_frame(X, frame) -> np.ndarray:
     return np.round((X - lo) / q) * q
 
 
-def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
+def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhile=None):
     """``(V, F)`` decimated to at most ``max_faces`` faces by quadric edge collapse
     (fast_simplification), validated; the mesh itself when it is already that small,
     ``max_faces`` is None, or no decimation up to 1.5 × ``max_faces`` is a valid manifold mesh.
@@ -39,6 +39,9 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
     tied quadric costs on flat regions, so last-bit noise of the input (a similarity transform
     and renormalisation) gave another coarse mesh, another search curve and another n (the gear
     stand-in: n = 82, 70, 115). Only this private copy is rounded; the mesh itself is not.
+
+    ``meanwhile``: optional ``meanwhile()``, called (once) in this process while the first
+    decimation runs in its child.
 
     Returns
     -------
@@ -65,6 +68,9 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh"):
         # in a forked process: fast_simplification keeps its working arrays in static C++
         # vectors that are never freed (19 MB after a 62k-face mesh, every later peak included)
         with Forked(_decimate, Vq, F32, target) as child:
+            if meanwhile is not None:
+                meanwhile()
+                meanwhile = None
             Vs, Fs = child.result()
         try:
             Vs, Fs, _, topo = validated_topology(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)

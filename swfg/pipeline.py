@@ -234,6 +234,15 @@ def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
     return float(objective(cand)), cand
 
 
+def _load_numba():
+    """numba's CPU target, which the first load of any compiled kernel initialises (~0.2 s in a
+    fresh process; each later kernel loads in a few ms): loaded while the search's decimation
+    runs in its child, not in the first candidate's partition after it."""
+    from .npsum import npsum
+
+    npsum(np.zeros(1))
+
+
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
@@ -253,7 +262,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     from .process import Worker
 
     s = p.search
-    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy")
+    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_numba)
     ts = topo if ts is None else ts
     # the features of every proxy candidate need it; computed once
     cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)

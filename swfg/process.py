@@ -129,6 +129,11 @@ class Worker:
     :func:`run` kills both at once). Use as a context manager: leaving it kills the child.
 
     ``timing`` after each result: the child's own ``wall_s`` and ``cpu_s`` for that job.
+
+    The child is forked at the first job, so it inherits what this process loaded until then:
+    numba's compiled kernels above all. The search's scorer, forked before the first candidate
+    was built, loaded them again itself, and in a fresh process that first load (numba's CPU
+    target, ~0.25 s) came on top of this process's own: the search waited for both.
     """
 
     def __init__(self, fn, *args, fork: bool = True):
@@ -137,14 +142,16 @@ class Worker:
         self.name = f"swfg-{getattr(fn, '__name__', 'work')}"
         self._fn, self._args, self.timing, self._proc = fn, args, None, None
         self.forked = fork and not multiprocessing.current_process().daemon
-        if not self.forked:
-            return
+
+    def _start(self):
+        import multiprocessing
+
         ctx = multiprocessing.get_context("fork")
         self._jobs, jobs = ctx.Pipe(duplex=False)[::-1]  # (parent's send end, child's receive end)
         self._results, results = ctx.Pipe(duplex=False)
         self._sent, self._got, self._early = 0, 0, {}
-        self._proc = ctx.Process(target=_worker_main, args=(jobs, results, os.getpid(), fn, args), daemon=True,
-                                 name=self.name)
+        self._proc = ctx.Process(target=_worker_main, args=(jobs, results, os.getpid(), self._fn, self._args),
+                                 daemon=True, name=self.name)
         self._proc.start()
         jobs.close()
         results.close()
@@ -154,6 +161,8 @@ class Worker:
         child) or raises its exception."""
         if not self.forked:
             return partial(self._in_place, job)
+        if self._proc is None:
+            self._start()
         k, self._sent = self._sent, self._sent + 1
         # never write to a child that has exited: after gmsh.initialize (which resets SIGPIPE to
         # its default) that would end this process silently; its result then says it died

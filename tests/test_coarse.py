@@ -1,6 +1,8 @@
 """swfg.coarse: the decimated copy of a mesh and labels carried back from it."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -23,7 +25,11 @@ def test_coarse_mesh_is_a_valid_decimation_or_the_mesh_itself():
     Vs = Vs + frame[0]  # back from the grid frame
     Topology(Vs, Fs)  # builds: manifold
     assert np.abs(np.linalg.norm(Vs - Vs.mean(0), axis=1) - np.linalg.norm(V - V.mean(0), axis=1).mean()).max() < 0.02
-    same = coarse_mesh(V, F, 50_000)
+    calls = []  # meanwhile: once, in this process, while the child decimates
+    assert np.array_equal(coarse_mesh(V, F, 2000, meanwhile=lambda: calls.append(os.getpid()))[1], Fs)
+    assert calls == [os.getpid()]
+    same = coarse_mesh(V, F, 50_000, meanwhile=lambda: calls.append(0))
+    assert calls == [os.getpid()]  # nothing to decimate
     assert same[0] is V and same[1] is F and same[2] is None and same[3] is None
     assert coarse_mesh(V, F, None)[2] is None
     # last-bit noise of the input gives the same coarse mesh (the decimator sees grid coordinates)

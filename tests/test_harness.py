@@ -290,6 +290,25 @@ def test_worker_answers_jobs_in_order_without_blocking_on_big_messages():
         assert not w.forked and np.array_equal(w.submit(2)(), 2 * a)
 
 
+_LOADED = []
+
+
+def _loaded(k):
+    return len(_LOADED) + k
+
+
+def test_worker_forks_at_its_first_job():
+    """The child inherits what this process did between making the Worker and its first job
+    (the search builds its first candidate, loading numba's kernels, before its scorer forks)."""
+    with process.Worker(_loaded) as w:
+        assert w.forked and w._proc is None
+        _LOADED.append("kernels")
+        try:
+            assert w.submit(1)() == 2
+        finally:
+            _LOADED.clear()
+
+
 def test_worker_that_died_is_reported_and_never_written_to():
     """A job for a dead child raises "died" at its wait, and submitting it does not write to the
     dead pipe, which with SIGPIPE at its default (as after gmsh.initialize) would end this
@@ -299,6 +318,7 @@ def test_worker_that_died_is_reported_and_never_written_to():
     old = signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     try:
         with process.Worker(_square) as w:
+            assert w.submit(2)() == 4  # the first job forks the child
             w._proc.kill()
             w._proc.join()
             wait = w.submit(3)
