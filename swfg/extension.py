@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .graph import segment_cumsums, unique_keys
 from .params import check, is_number
 
 #: how many of the walker's last path vertices are excluded as candidates (short loops);
@@ -122,23 +123,73 @@ def curvature_term(topo, k: np.ndarray) -> np.ndarray:
     return np.where(ok, (k - lo) / np.where(ok, span, 1.0), 0.0)
 
 
-def end_tangent(P: np.ndarray, chain: np.ndarray, tangent_length: float) -> np.ndarray:
-    """(3,) unit mean direction of the last ``tangent_length`` of ``chain``, pointing out of
-    ``chain[-1]`` (at least one segment is always used)."""
-    seg = P[chain[1:]] - P[chain[:-1]]
-    ln = np.linalg.norm(seg, axis=1)
-    rev = np.cumsum(ln[::-1])
-    m = int(np.searchsorted(rev, tangent_length)) + 1  # segments covering tangent_length
-    s = seg[::-1][:m] / np.maximum(ln[::-1][:m], 1e-300)[:, None]
-    t = s.sum(axis=0)
-    nt = np.linalg.norm(t)
-    return t / nt if nt > 0 else s[0]
+def end_tangents(P: np.ndarray, chains, ends, tangent_length: float) -> np.ndarray:
+    """(W, 3) unit mean direction of the last ``tangent_length`` of each chain at one of its
+    ends (``ends``: 0 its first vertex, 1 its last), pointing out of that end; at least one
+    segment is always used, and the segment that reaches ``tangent_length`` is counted.
+
+    Every chain advances one segment per step from its end, so each sum adds the same unit
+    segments in the same order as one chain at a time would (the same bits).
+
+    Parameters
+    ----------
+    P : (n, 3) float
+    chains : list of W (k_w,) int vertex chains, ``k_w >= 2``
+    ends : (W,) int in {0, 1}
+    """
+    W = len(chains)
+    size = np.array([len(c) for c in chains], dtype=np.int64)
+    cat = np.concatenate(chains).astype(np.int64)
+    start = np.cumsum(size) - size
+    ends = np.asarray(ends, dtype=np.int64)
+    # the chain's j-th vertex counted from the end: start + j, or start + size - 1 - j
+    base = np.where(ends == 0, start, start + size - 1)
+    sign = np.where(ends == 0, 1, -1)
+    t = np.zeros((W, 3))
+    first = np.zeros((W, 3))
+    along = np.zeros(W)
+    todo = np.arange(W)
+    for j in range(int(size.max()) - 1):
+        a = cat[base[todo] + sign[todo] * j]
+        b = cat[base[todo] + sign[todo] * (j + 1)]
+        seg = P[a] - P[b]
+        ln = np.linalg.norm(seg, axis=1)
+        unit = seg / np.maximum(ln, 1e-300)[:, None]
+        if j == 0:
+            t[todo], first[todo], along[todo] = unit, unit, ln
+        else:
+            t[todo], along[todo] = t[todo] + unit, along[todo] + ln
+        todo = todo[(along[todo] < tangent_length) & (j + 2 < size[todo])]
+        if len(todo) == 0:
+            break
+    nt = np.array([np.linalg.norm(x) for x in t])  # a vector's norm (its dot product), as before
+    return np.where((nt > 0)[:, None], t / np.where(nt > 0, nt, 1.0)[:, None], first)
 
 
-def _arc_from_ends(P, chain):
-    seg = np.linalg.norm(P[chain[1:]] - P[chain[:-1]], axis=1)
-    s = np.r_[0.0, np.cumsum(seg)]
-    return s, s[-1] - s
+def _owners_and_arcs(P, chains):
+    """``owner`` (n,): the chain a vertex lies on (-1 none, -2 several: a feature junction, a
+    target for all); ``arc`` (2, n): its distance along that chain from the chain's first (0)
+    and last (1) vertex, for the self-join rule (where chains share a vertex, the later chain's
+    value and, along one chain, the later position's)."""
+    n = len(P)
+    size = np.array([len(c) for c in chains], dtype=np.int64)
+    cat = np.concatenate(chains).astype(np.int64)
+    which = np.repeat(np.arange(len(chains)), size)
+    pair = unique_keys(cat * len(chains) + which)  # distinct (vertex, chain)
+    pv, pc = pair // len(chains), pair % len(chains)
+    owner = np.full(n, -1, dtype=np.int64)
+    owner[pv] = np.where(np.bincount(pv, minlength=n)[pv] == 1, pc, -2)
+    step = np.linalg.norm(P[cat[1:]] - P[cat[:-1]], axis=1)[which[1:] == which[:-1]]
+    start = np.cumsum(size) - size
+    ns = np.maximum(size - 1, 0)
+    along = segment_cumsums(step, np.cumsum(ns) - ns, ns)  # each chain's np.cumsum of its steps
+    s0 = np.zeros(len(cat))
+    s0[np.arange(len(cat)) != start[which]] = along
+    total = s0[(start + size - 1)[which]]
+    last = len(cat) - 1 - np.unique(cat[::-1], return_index=True)[1]  # the last position of each vertex
+    arc = np.zeros((2, n))
+    arc[0, cat[last]], arc[1, cat[last]] = s0[last], (total - s0)[last]
+    return owner, arc
 
 
 def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: float = 0.1,
@@ -173,34 +224,24 @@ def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: 
     Lcur = curvature_term(topo, k)
     chains = [np.asarray(c, dtype=np.int64) for c in curves]
 
-    # owner: the curve a vertex lies on (-1 none, -2 several: a feature junction, a target for all);
-    # arc[e][v]: distance along the owning curve from its end e, for the self-join rule
-    owner = np.full(n, -1, dtype=np.int64)
-    arc = np.zeros((2, n))
-    for i, c in enumerate(chains):
-        cv = np.unique(c)
-        owner[cv] = np.where(owner[cv] == -1, i, -2)
-        s0, s1 = _arc_from_ends(P, c)
-        arc[0, c], arc[1, c] = s0, s1
+    if not chains:
+        return []
+    owner, arc = _owners_and_arcs(P, chains)
 
-    # walkers: one per open endpoint not already on a target
-    starts, cids, ends, tans = [], [], [], []
-    for i, c in enumerate(chains):
-        if len(c) < 2 or c[0] == c[-1]:
-            continue
-        for e, (v, ch) in enumerate(((c[0], c[::-1]), (c[-1], c))):
-            if targets[v] or owner[v] == -2:
-                continue
-            starts.append(v)
-            cids.append(i)
-            ends.append(e)
-            tans.append(end_tangent(P, ch, tangent_length))
+    # walkers: one per open endpoint not already on a target, in curve/end order
+    size = np.array([len(c) for c in chains], dtype=np.int64)
+    head = np.array([c[0] for c in chains], dtype=np.int64)
+    tail = np.array([c[-1] for c in chains], dtype=np.int64)
+    open_ = np.flatnonzero((size >= 2) & (head != tail))
+    cid = np.repeat(open_, 2)
+    end = np.tile([0, 1], len(open_))
+    v0 = np.where(end == 0, head[cid], tail[cid])
+    keep = ~targets[v0] & (owner[v0] != -2)
+    cid, end, starts = cid[keep], end[keep], v0[keep]
     W = len(starts)
     if W == 0:
         return []
-    cid = np.asarray(cids, dtype=np.int64)
-    end = np.asarray(ends, dtype=np.int64)
-    t = np.asarray(tans, dtype=np.float64)
+    t = end_tangents(P, [chains[i] for i in cid], end, tangent_length)
     Nbr = neighbour_table(topo)
     mean_edge = float(topo.edge_lengths.mean())
     n_steps = int(min(np.ceil(3.0 * max_length / max(mean_edge, 1e-300)) + 2, 5000))

@@ -171,9 +171,38 @@ def segment_sums(x: np.ndarray, starts: np.ndarray, lengths: np.ndarray) -> np.n
     -------
     (c,) float64
     """
-    starts, lengths = np.asarray(starts, dtype=np.int64), np.asarray(lengths, dtype=np.int64)
     out = np.zeros(len(starts))
+    for sel, idx in _by_length(starts, lengths):
+        out[sel] = x[idx].sum(axis=1)
+    return out
+
+
+def segment_cumsums(x: np.ndarray, starts: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """``np.cumsum(x[s:s + n])`` for every segment ``(s, n)``, concatenated in segment order, to
+    the same bits: a cumulative sum adds in order, along each row of the segments of one length
+    (:func:`segment_sums`) as along a 1-D array.
+
+    Parameters
+    ----------
+    x : (k,) float
+    starts, lengths : (c,) int, segments inside ``x``
+
+    Returns
+    -------
+    (lengths.sum(),) float64
+    """
+    lengths = np.asarray(lengths, dtype=np.int64)
+    out = np.empty(int(lengths.sum()))
+    first = np.cumsum(lengths) - lengths
+    for sel, idx in _by_length(starts, lengths):
+        out[first[sel, None] + np.arange(idx.shape[1])] = np.cumsum(x[idx], axis=1)
+    return out
+
+
+def _by_length(starts, lengths):
+    """``(sel, idx)`` for each distinct length ``n > 0``: the segments of that length and the
+    ``(len(sel), n)`` positions of their values, which gathered make a C-contiguous array."""
+    starts, lengths = np.asarray(starts, dtype=np.int64), np.asarray(lengths, dtype=np.int64)
     for n in unique_keys(lengths[lengths > 0]):
         sel = np.flatnonzero(lengths == n)
-        out[sel] = x[starts[sel, None] + np.arange(n)].sum(axis=1)
-    return out
+        yield sel, starts[sel, None] + np.arange(n)

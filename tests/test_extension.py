@@ -3,8 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from swfg.extension import curvature_term, end_tangent, extend_endpoints, neighbour_table
+from swfg.extension import _owners_and_arcs, curvature_term, end_tangents, extend_endpoints, neighbour_table
 from shapes import grid, row
 
 
@@ -28,8 +30,53 @@ def test_curvature_term_is_one_at_ring_maximum_and_in_range():
 
 def test_end_tangent_points_out_of_the_end():
     topo, idx = grid(10)
-    t = end_tangent(topo.V, row(idx, 5, 2, 6), 0.2)
-    assert np.allclose(t, [1, 0, 0])
+    c = row(idx, 5, 2, 6)
+    assert np.allclose(end_tangents(topo.V, [c, c], [1, 0], 0.2), [[1, 0, 0], [-1, 0, 0]])
+
+
+def _end_tangent(P, chain, tangent_length):
+    # one chain at a time, as the extension computed it before all chains went at once
+    seg = P[chain[1:]] - P[chain[:-1]]
+    ln = np.linalg.norm(seg, axis=1)
+    m = int(np.searchsorted(np.cumsum(ln[::-1]), tangent_length)) + 1
+    s = seg[::-1][:m] / np.maximum(ln[::-1][:m], 1e-300)[:, None]
+    t = s.sum(axis=0)
+    nt = np.linalg.norm(t)
+    return t / nt if nt > 0 else s[0]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.integers(2, 40), min_size=1, max_size=8), st.integers(0, 2**32 - 1),
+       st.sampled_from([0.0, 0.05, 0.3, 10.0]))
+def test_end_tangents_are_each_chains_own_to_the_bit(sizes, seed, tangent_length):
+    """All chains at once against one at a time: the same bits, for windows of one segment to
+    the whole chain, repeated vertices (zero-length steps) and both ends."""
+    rng = np.random.default_rng(seed)
+    P = rng.random((30, 3)) * 10.0 ** rng.integers(-3, 2)
+    chains = [rng.integers(0, 30, k) for k in sizes]
+    ends = rng.integers(0, 2, len(chains))
+    got = end_tangents(P, chains, ends, tangent_length)
+    ref = np.array([_end_tangent(P, c if e else c[::-1], tangent_length) for c, e in zip(chains, ends)])
+    assert got.tobytes() == ref.tobytes()
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.integers(0, 30), min_size=1, max_size=8), st.integers(0, 2**32 - 1))
+def test_owners_and_arcs_are_the_chain_by_chain_values(sizes, seed):
+    """Shared vertices (owner -2, the later chain's arcs), closed and repeated chains, single
+    vertices and empty chains, against the chain-by-chain loop the extension ran before."""
+    rng = np.random.default_rng(seed)
+    P = rng.random((25, 3))
+    chains = [rng.integers(0, 25, k) for k in sizes]
+    owner, arc = np.full(25, -1), np.zeros((2, 25))
+    for i, c in enumerate(chains):
+        cv = np.unique(c)
+        owner[cv] = np.where(owner[cv] == -1, i, -2)
+        s = np.r_[0.0, np.cumsum(np.linalg.norm(P[c[1:]] - P[c[:-1]], axis=1))]
+        for k, v in enumerate(c):  # one position after another: the later one stays
+            arc[0, v], arc[1, v] = s[k], s[-1] - s[k]
+    got_owner, got_arc = _owners_and_arcs(P, chains)
+    assert np.array_equal(got_owner, owner) and got_arc.tobytes() == arc.tobytes()
 
 
 def test_direction_only_extension_goes_straight_and_joins_a_boundary():

@@ -114,7 +114,7 @@ def test_chain_steps_are_each_chains_consecutive_pairs(seqs):
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(st.integers(0, 300), max_size=12), st.integers(0, 2**32 - 1))
-def test_segment_sums_are_numpys_sums_to_the_bit(lengths, seed):
+def test_segment_sums_and_cumsums_are_numpys_to_the_bit(lengths, seed):
     # numpy's 1-D sum is pairwise from 8 values up: a running sum would differ in the last bits
     lengths = lengths + lengths[:3]  # several segments of one length: summed as rows together
     rng = np.random.default_rng(seed)
@@ -122,4 +122,7 @@ def test_segment_sums_are_numpys_sums_to_the_bit(lengths, seed):
     starts = np.cumsum([0] + lengths[:-1]) + 1 if lengths else np.zeros(0, dtype=np.int64)
     got = graph.segment_sums(x, starts, lengths)
     ref = np.array([x[s:s + n].sum() for s, n in zip(starts, lengths)])
+    assert got.tobytes() == ref.tobytes()
+    got = graph.segment_cumsums(x, starts, lengths)
+    ref = np.concatenate([np.zeros(0)] + [np.cumsum(x[s:s + n]) for s, n in zip(starts, lengths)])
     assert got.tobytes() == ref.tobytes()
