@@ -72,7 +72,8 @@ def near_faces_sq(P, V, F, face, neighbors, steps=0):
     ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none), then of the
     faces met on a walk of at most ``steps`` moves, each to the neighbour nearest the point
     (not the face just left) while that one is no farther than the faces seen: ties move on
-    too, round the fan of a vertex nearest the point; inf when ``face[i]`` is -1. Every value
+    too, round the fan of a vertex nearest the point; 0 without neighbours or walk when the
+    point lies on its own triangle; inf when ``face[i]`` is -1. Every value
     is some face's distance, so the result is an upper bound of the squared distance to the
     surface ``(V, F)``.
 
@@ -87,6 +88,9 @@ def near_faces_sq(P, V, F, face, neighbors, steps=0):
             continue
         p = (P[i, 0], P[i, 1], P[i, 2])
         best, prev = _face_sq(p, V, F, g), -1
+        if best == 0.0:  # on its face: exact. The walk went on round the face's ties at 0 (16-36 % of
+            out[i] = best  # the vase's and raised's samples; the bounds took 4.8 -> 2.1 ms a candidate)
+            continue
         for _ in range(steps + 1):
             nxt, dn = -1, np.inf
             for j in range(neighbors.shape[1]):
