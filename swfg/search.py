@@ -408,7 +408,9 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     order = np.argsort(-bound, kind="stable")
     desc = bound[order]
     d = np.zeros(N)
-    tree_b, done, upto = None, 0, min(N, max(4 * top, 256))
+    # a first round of twice the values read: the bounds are exact for 99.2-99.99 % of the
+    # samples, so it is mostly the last (4x took 1.0 ms of exact queries a candidate, 2x 0.55)
+    tree_b, done, upto = None, 0, min(N, max(2 * top, 64))
     while True:
         new = order[done:upto]
         ia, ib = new[new < len(Pa)], new[new >= len(Pa)]

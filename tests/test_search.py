@@ -171,19 +171,22 @@ def test_objective_distance_is_meshlabs_on_the_same_samples(quantile):
 
 
 @pytest.mark.parametrize("quantile", [1.0, 0.99, 0.5])
-@pytest.mark.parametrize("other", ["bumpy", "rotated"])
+@pytest.mark.parametrize("other", ["bumpy", "half", "rotated"])
 def test_bounded_objective_is_the_exact_one_to_the_bit(quantile, other):
     """With the face-neighbour bounds most samples skip the AABB query; the value is still the
-    float of measuring every sample: on a close copy (tight bounds) and on the same faces turned
-    and moved away (bounds far above the distances)."""
+    float of measuring every sample: on a close copy (tight bounds), on one that keeps half the
+    vertices (samples on their own faces, at 0) and on the same faces turned and moved away
+    (bounds far above the distances)."""
     import trimesh
 
     from swfg.mesh import Topology
 
     tm = trimesh.creation.icosphere(subdivisions=3)
     V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
-    if other == "bumpy":
+    if other in ("bumpy", "half"):
         W = V * (1 + 0.05 * np.sin(7 * V[:, :1]) * np.cos(5 * V[:, 1:2]))
+        if other == "half":
+            W[V[:, 0] > 0] = V[V[:, 0] > 0]
     else:
         W = V @ trimesh.transformations.rotation_matrix(0.7, [1, 2, 3])[:3, :3].T + [0.3, 0.0, 0.1]
     nb = Topology(V, F).face_neighbors
