@@ -26,7 +26,7 @@ from .spatial import morton_order
 # surface distance
 
 
-def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, faces: bool = False):
+def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, faces: bool = False, edges=None):
     """Vertex + edge + face samples of a triangle mesh, MeshLab-style but seeded.
 
     All vertices are taken; the rest of the budget is split evenly between points spread
@@ -44,6 +44,8 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, f
         blocks (vertices, edge samples, face samples; :func:`_spatial_groups`), instead of in
         vertex / edge / face id order
     faces : also return a face each sample lies on (the same points either way)
+    edges : :func:`surface_edges` of ``F`` when known (the search samples many surfaces on the
+        same faces)
 
     Returns
     -------
@@ -80,16 +82,12 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, f
     # every element goes through the same floating-point operations as one whole-array
     # expression would, so the samples do not depend on the block size
     if k_edge:
-        e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-        key = unique_keys(e[:, 0] * len(V) + e[:, 1])
-        E = np.stack([key // len(V), key % len(V)], axis=1)
+        E, eface = surface_edges(F, len(V), faces) if edges is None else edges
         i = stratified(np.linalg.norm(V[E[:, 1]] - V[E[:, 0]], axis=1), k_edge)
         t = rng.random(k_edge)[:, None]
         if vrank is not None:
             i, t = _spatial_groups(i, vrank[E[:, 0]], (i, t))
         if faces:
-            eface = np.empty(len(key), dtype=np.int64)
-            eface[np.searchsorted(key, e[:, 0] * len(V) + e[:, 1])] = np.repeat(np.arange(len(F)), 3)
             held[len(V):len(V) + k_edge] = eface[i]
         a, b = E[i, 0], E[i, 1]
         for s0, s1, out in _blocks(P, len(V), k_edge):
@@ -111,6 +109,19 @@ def sample_surface(V, F, n_samples: int, seed: int = 0, spatial: bool = False, f
             out += V[f[s0:s1, 1]] * (q1 * (1 - q2))
             out += V[f[s0:s1, 2]] * (q1 * q2)
     return (P, held) if faces else P
+
+
+def surface_edges(F, n_vertices: int, faces: bool = True):
+    """The unique edges of the faces ``F`` over ``n_vertices`` vertices, sorted ((e, 2) int64,
+    each row ``a < b``), and with ``faces`` a face holding each ((e,) int64; else None)."""
+    F = np.asarray(F, dtype=np.int64)
+    e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    key = unique_keys(e[:, 0] * n_vertices + e[:, 1])
+    eface = None
+    if faces:
+        eface = np.empty(len(key), dtype=np.int64)
+        eface[np.searchsorted(key, e[:, 0] * n_vertices + e[:, 1])] = np.repeat(np.arange(len(F)), 3)
+    return np.stack([key // n_vertices, key % n_vertices], axis=1), eface
 
 
 def _spatial_groups(g, rank, arrays):

@@ -381,16 +381,20 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     -------
     float, in the meshes' units
     """
-    from .metrics import aabb_tree, point_sq_distances, sample_count, sample_surface
+    from .metrics import aabb_tree, point_sq_distances, sample_count, sample_surface, surface_edges
 
     n = sample_count(len(Fa), len(Fb), samples_per_face, max_samples=None)
     cache = {} if cache is None else cache
     if cache.get("n") != n:
-        Pa, fa = sample_surface(Va, Fa, n, seed, faces=True)
-        cache.update(n=n, Pa=Pa, fa=fa, tree=aabb_tree(Va, Fa))
+        edges = surface_edges(Fa, len(Va))
+        Pa, fa = sample_surface(Va, Fa, n, seed, faces=True, edges=edges)
+        cache.update(n=n, Pa=Pa, fa=fa, tree=aabb_tree(Va, Fa), edges=edges)
     Pa, fa, tree = cache["Pa"], cache["fa"], cache["tree"]
     bounded = neighbors is not None and len(Fa) == len(Fb)
-    Pb, fb = sample_surface(Vb, Fb, n, seed + 1, faces=True) if bounded else (sample_surface(Vb, Fb, n, seed + 1), None)
+    # a reconstruction has the mesh's faces (unless it kept free copies of vertices): its edges too
+    same = len(Va) == len(Vb) and np.array_equal(Fa, Fb)
+    Pb, fb = (sample_surface(Vb, Fb, n, seed + 1, faces=True, edges=cache["edges"] if same else None) if bounded
+              else (sample_surface(Vb, Fb, n, seed + 1), None))
     if not bounded:
         d = np.sqrt(np.concatenate([point_sq_distances(Pa, Vb, Fb), point_sq_distances(Pb, Va, Fa, tree)]))
         return float(d.max() if quantile >= 1 else np.quantile(d, quantile))

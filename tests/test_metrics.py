@@ -230,6 +230,23 @@ def test_sample_surface_does_not_depend_on_the_block_size(monkeypatch):
     assert np.array_equal(sample_surface(V, F, 30_000, seed=4), whole)
 
 
+def test_sample_surface_with_given_edges_is_the_same():
+    """The search passes the edges of the faces all its surfaces share: the same samples and
+    faces as when sample_surface finds them, on another surface over the same faces."""
+    from swfg.graph import unique_edges
+    from swfg.metrics import surface_edges
+
+    tm = trimesh.creation.icosphere(3)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    E, eface = surface_edges(F, len(V))
+    assert np.array_equal(E, unique_edges(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)))
+    assert all(set(E[k]) <= set(F[eface[k]]) for k in range(len(E)))
+    W = V * (1 + 0.1 * np.sin(5 * V[:, :1]))
+    P, f = sample_surface(W, F, 3000, seed=2, faces=True)
+    Q, g = sample_surface(W, F, 3000, seed=2, faces=True, edges=(E, eface))
+    assert P.tobytes() == Q.tobytes() and np.array_equal(f, g)
+
+
 @pytest.mark.parametrize("engine", ENGINES)
 def test_spatial_sampling_is_the_same_points_and_distances(sphere, engine):
     """MeshLab gets the samples (and the target) in spatial order for speed: the same points,
