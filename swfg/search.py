@@ -409,13 +409,16 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     # the largest values the quantile reads: those from its virtual index q (N - 1) up, two more
     # in case numpy's own arithmetic for that index rounds to the other side of an integer
     top = min(N, N - int(np.floor(min(quantile, 1.0) * (N - 1))) + 2)
-    order = np.argsort(-bound, kind="stable")
-    desc = bound[order]
+    # the bounds in decreasing order as far as the rounds read them: those down to the 8 top-th
+    # largest (a stable sort of all 15,000 took 1.3 ms a candidate), all of them when needed
+    order = _largest_first(bound, max(8 * top, 256))
     d = np.zeros(N)
     # a first round of twice the values read: the bounds are exact for 99.2-99.99 % of the
     # samples, so it is mostly the last (4x took 1.0 ms of exact queries a candidate, 2x 0.55)
     tree_b, done, upto = None, 0, min(N, max(2 * top, 64))
     while True:
+        if upto > len(order):
+            order = _largest_first(bound, N)
         new = order[done:upto]
         ia, ib = new[new < len(Pa)], new[new >= len(Pa)]
         if len(ia):
@@ -425,11 +428,26 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
             d[ib] = np.sqrt(point_sq_distances(Pb[ib - len(Pa)], Va, Fa, tree))
         done = upto
         kth = np.partition(d[order[:done]], done - top)[done - top]  # top-th largest measured
-        if done == N or desc[done] <= kth:
+        if done == N:
+            break
+        if done == len(order):
+            order = _largest_first(bound, N)
+        desc = bound[order]
+        if desc[done] <= kth:
             break
         # every sample whose bound exceeds kth is needed (kth only grows); at most twice as many
         upto = min(N, 2 * done, int(np.searchsorted(-desc, -kth, side="left")))
     return float(d.max() if quantile >= 1 else np.quantile(d, quantile))
+
+
+def _largest_first(x, k: int) -> np.ndarray:
+    """The indices of the values of ``x`` at least its ``k``-th largest, in decreasing order of
+    value (ties by index): a prefix of ``np.argsort(-x, kind="stable")``, all of it from
+    ``k >= len(x)``."""
+    if k >= len(x):
+        return np.argsort(-x, kind="stable")
+    idx = np.flatnonzero(x >= np.partition(x, len(x) - k)[len(x) - k])
+    return idx[np.argsort(-x[idx], kind="stable")]
 
 
 def energy_objective(topo):

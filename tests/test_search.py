@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from swfg import search
 from swfg.search import Candidate, SearchParams
@@ -168,6 +170,17 @@ def test_objective_distance_is_meshlabs_on_the_same_samples(quantile):
     assert got == pytest.approx(np.quantile(d, quantile), abs=1e-7)
     if quantile == 1.0:
         assert got == pytest.approx(surface_distance(V, F, W, F, samples_per_face=2, seed=3)["hausdorff"], abs=1e-7)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.sampled_from([0.0, 1.0, 2.0, 2.5, np.inf]) | st.floats(0, 3), min_size=1, max_size=60),
+       st.integers(1, 70))
+def test_largest_first_is_a_prefix_of_the_stable_descending_order(values, k):
+    x = np.array(values)
+    got = search._largest_first(x, k)
+    full = np.argsort(-x, kind="stable")
+    assert len(got) >= min(k, len(x)) and np.array_equal(got, full[:len(got)])
+    assert (x[full[len(got):]] < x[got[-1]]).all()  # nothing left out that ties the last kept
 
 
 @pytest.mark.parametrize("quantile", [1.0, 0.99, 0.5])
