@@ -33,6 +33,7 @@ import numpy as np
 
 from . import progress
 from .params import check, is_number
+from .wireframe import pack_curves, unpack_curves
 
 OBJECTIVES = ("hausdorff", "energy")
 
@@ -138,6 +139,13 @@ class Candidate:
     stats: dict
     stages: dict = field(default_factory=dict)
     chains: list | None = None
+
+    # pickled to the search's worker and back: the curves as a few arrays
+    def __getstate__(self):
+        return {**self.__dict__, "curves": pack_curves(self.curves)}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state, curves=unpack_curves(state["curves"]))
 
 
 # --------------------------------------------------------------------------------------------

@@ -66,6 +66,35 @@ class Curve:
         return np.stack([self.vertices[:-1], self.vertices[1:]], axis=1)
 
 
+def pack_curves(curves):
+    """Curves without points as a few arrays, for pickling (the search's worker sends back
+    hundreds a candidate: 681 Curve objects on the vase's proxy took 2.7 ms to pickle and 1.8
+    to unpickle); :func:`unpack_curves` makes them again. Curves with points stay a list."""
+    curves = list(curves)
+    if any(c.points is not None for c in curves):
+        return curves
+    v = [c.vertices for c in curves]
+    return {"vertices": np.concatenate(v) if v else np.zeros(0, dtype=np.int64),
+            "sizes": np.array([len(x) for x in v], dtype=np.int64),
+            "kind": [c.kind for c in curves], "sharp": [c.sharp for c in curves], "stage": [c.stage for c in curves]}
+
+
+def unpack_curves(packed) -> list[Curve]:
+    """The curves :func:`pack_curves` packed (their vertices views of one array). They were
+    valid when packed, so ``Curve.__post_init__`` is not run again."""
+    if isinstance(packed, list):
+        return packed
+    ends = np.cumsum(packed["sizes"])
+    v = packed["vertices"]
+    out = []
+    for a, b, kind, sharp, stage in zip((ends - packed["sizes"]).tolist(), ends.tolist(), packed["kind"],
+                                        packed["sharp"], packed["stage"]):
+        c = object.__new__(Curve)
+        c.__dict__.update(vertices=v[a:b], kind=kind, sharp=sharp, points=None, stage=stage)
+        out.append(c)
+    return out
+
+
 @dataclass
 class Wireframe:
     """A set of curves on one mesh, with provenance.

@@ -62,6 +62,24 @@ def test_json_round_trip(tmp_path, box):
     assert back.mesh == wfm.mesh_info(V, F)
 
 
+def test_packed_curves_come_back_the_same():
+    """The search's candidates travel between processes with their curves packed as arrays."""
+    import pickle
+
+    from swfg.search import Candidate
+
+    curves = [wfm.Curve([3, 4, 5, 3], kind="boundary", sharp=True, stage="boundary"),
+              wfm.Curve([1, 2], kind="extension", stage=None), wfm.Curve([7, 8, 9], kind="feature", stage="crest")]
+    cand = Candidate(n=5, raw=np.arange(4), labels=np.zeros(4, dtype=np.int64), curves=curves, stats={"a": 1})
+    for got in (wfm.unpack_curves(wfm.pack_curves(curves)), pickle.loads(pickle.dumps(cand)).curves):
+        assert [(c.vertices.tolist(), c.kind, c.sharp, c.stage, c.points, c.closed) for c in got] == \
+            [(c.vertices.tolist(), c.kind, c.sharp, c.stage, c.points, c.closed) for c in curves]
+        assert all(c.vertices.dtype == np.int64 for c in got)
+    assert wfm.unpack_curves(wfm.pack_curves([])) == []
+    with_points = [wfm.Curve([1, 2], points=np.zeros((2, 3)))]  # exact polylines: kept as they are
+    assert wfm.pack_curves(with_points) == with_points
+
+
 def test_read_rejects_other_files(tmp_path):
     p = tmp_path / "x.json"
     p.write_text('{"format": "other"}')
