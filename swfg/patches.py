@@ -13,7 +13,6 @@ vertex, so each round's moves are independent of each other.
 """
 from __future__ import annotations
 
-import heapq
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +21,8 @@ from numba import njit
 from .graph import unique_keys
 from .mesh import Topology
 from .params import check, is_number
-from .vsa import (VSAParams, compact, enforce_connectivity, fit_proxies, patch_adjacency, split_faces,
+from .npsum import npsum
+from .vsa import (TIE_RESOLUTION, VSAParams, _split2, compact, enforce_connectivity, fit_proxies, patch_adjacency,
                   split_labels, vsa)
 
 
@@ -165,32 +165,132 @@ def separate(topo: Topology, labels, alpha: float = 0.03, max_iter: int = 10,
 
 def _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch):
     """Bounded :func:`separate`: a heap of patches above ``alpha`` keyed by ``area · alpha``;
-    each split re-scores only its two halves. Each patch's faces are kept as a list, so a split
-    costs O(its patch), not O(m)."""
+    each split re-scores only its two halves. Each patch's faces are kept as a run of one array,
+    so a split costs O(its patch), not O(m). All in one numba call (:func:`_worst_first`): the
+    search splits ~70 patches a candidate, and the Python around each split cost 7 ms a
+    candidate on the vase's proxy."""
     a = normal_variance(topo, labels)
     area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
-    heap = [(-area[r] * a[r], int(r)) for r in np.flatnonzero(a > alpha)]
-    heapq.heapify(heap)
-    k = int(labels.max()) + 1
-    order = np.argsort(labels, kind="stable")  # faces of each patch, ascending
-    members = dict(enumerate(np.split(order, np.cumsum(np.bincount(labels, minlength=k))[:-1])))
-    # labels is separate's own array (compact's): changed in place
-    while heap and k < max_patches:
-        _, r = heapq.heappop(heap)
-        faces = members[r]
-        if len(faces) < 2:  # a single face: nothing to split
-            continue
-        second = split_faces(topo, faces, r, max_iter, scratch)
-        labels[faces[second]] = k
-        members[r], members[k] = faces[~second], faces[second]
-        half = second.astype(np.int64)  # 0: stays r, 1: the new patch k
-        ah = normal_variance(topo, half, faces)
-        areas = np.bincount(half, weights=topo.face_areas[faces], minlength=2)
-        for h, label in enumerate((r, k)):
-            if ah[h] > alpha:
-                heapq.heappush(heap, (-areas[h] * ah[h], label))
-        k += 1
+    bad = np.flatnonzero(a > alpha)
+    failed = _worst_first(labels, np.ascontiguousarray(topo.face_normals, dtype=np.float64),
+                          np.ascontiguousarray(topo.face_areas, dtype=np.float64),
+                          np.ascontiguousarray(topo.face_neighbors, dtype=np.int64), -area[bad] * a[bad], bad,
+                          float(alpha), int(max_iter), int(max_patches), scratch)
+    if failed >= 0:
+        raise ValueError(f"split: patch {failed} is not edge-connected")
     return compact(labels)
+
+
+@njit(cache=True, inline="always")
+def _before(keys, vals, i, j):
+    """Heap order of entries ``i`` and ``j``: by key, then by value (``heapq`` on tuples)."""
+    return keys[i] < keys[j] or (keys[i] == keys[j] and vals[i] < vals[j])
+
+
+@njit(cache=True)
+def _heap_push(keys, vals, size, key, val):
+    keys[size], vals[size] = key, val
+    pos = size
+    while pos > 0:
+        par = (pos - 1) >> 1
+        if not _before(keys, vals, pos, par):
+            break
+        keys[pos], keys[par] = keys[par], keys[pos]
+        vals[pos], vals[par] = vals[par], vals[pos]
+        pos = par
+    return size + 1
+
+
+@njit(cache=True)
+def _heap_pop(keys, vals, size):
+    top = vals[0]
+    size -= 1
+    keys[0], vals[0] = keys[size], vals[size]
+    pos = 0
+    while True:
+        ch = 2 * pos + 1
+        if ch >= size:
+            break
+        if ch + 1 < size and _before(keys, vals, ch + 1, ch):
+            ch += 1
+        if not _before(keys, vals, ch, pos):
+            break
+        keys[pos], keys[ch] = keys[ch], keys[pos]
+        vals[pos], vals[ch] = vals[ch], vals[pos]
+        pos = ch
+    return top, size
+
+
+@njit(cache=True)
+def _worst_first(labels, normals, areas, nbr, keys0, bad, alpha, max_iter, max_patches, scratch):
+    """:func:`_separate_worst_first`'s loop, splitting ``labels`` in place: the same splits in
+    the same order as ``heapq`` with Python's :func:`swfg.vsa.split_faces` (each patch a
+    sub-mesh of its own, :func:`swfg.vsa.quantum` of its faces, :func:`swfg.vsa._split2`).
+    Returns -1, or the patch that was not edge-connected."""
+    m = labels.shape[0]
+    k = 0
+    for f in range(m):
+        k = max(k, labels[f] + 1)
+    cap = max(k, max_patches) + 1
+    # the faces of patch r: perm[start[r]:start[r] + count[r]], ascending
+    count = np.zeros(cap, np.int64)
+    for f in range(m):
+        count[labels[f]] += 1
+    start = np.zeros(cap, np.int64)
+    for r in range(1, k):
+        start[r] = start[r - 1] + count[r - 1]
+    perm = np.empty(m, np.int64)
+    fill = start.copy()
+    for f in range(m):
+        perm[fill[labels[f]]] = f
+        fill[labels[f]] += 1
+    keys, vals = np.empty(2 * cap + len(bad)), np.empty(2 * cap + len(bad), np.int64)
+    size = 0
+    for i in range(len(bad)):
+        size = _heap_push(keys, vals, size, keys0[i], bad[i])
+    while size > 0 and k < max_patches:
+        r, size = _heap_pop(keys, vals, size)
+        c, s = count[r], start[r]
+        if c < 2:  # a single face: nothing to split
+            continue
+        faces = perm[s:s + c].copy()
+        for i in range(c):
+            scratch[faces[i]] = i
+        local = np.empty((c, 3), np.int32)  # restrict(): neighbours renumbered, -1 outside
+        for i in range(c):
+            for j in range(3):
+                local[i, j] = scratch[nbr[faces[i], j]]  # nbr -1 reads the last entry, never set
+        for i in range(c):
+            scratch[faces[i]] = -1
+        sub_n, sub_a = normals[faces], areas[faces]
+        total = npsum(sub_a)
+        lab = _split2(sub_n, sub_a, local, max_iter, 1e-4, TIE_RESOLUTION * (total / c), TIE_RESOLUTION * total)
+        for i in range(c):
+            if lab[i] < 0:
+                return r
+        half = lab.astype(np.int64)
+        c1 = 0
+        for i in range(c):  # r keeps the first half's faces, k gets the second's, both ascending
+            if half[i] == 0:
+                perm[s + c1] = faces[i]
+                c1 += 1
+        j = s + c1
+        for i in range(c):
+            if half[i] == 1:
+                perm[j] = faces[i]
+                labels[faces[i]] = k
+                j += 1
+        count[r], start[k], count[k] = c1, s + c1, c - c1
+        ah = _normal_variance(half, sub_n, 2)
+        w = np.zeros(2)
+        for i in range(c):  # np.bincount's weighted sums, in face order
+            w[half[i]] += sub_a[i]
+        if ah[0] > alpha:
+            size = _heap_push(keys, vals, size, -w[0] * ah[0], r)
+        if ah[1] > alpha:
+            size = _heap_push(keys, vals, size, -w[1] * ah[1], k)
+        k += 1
+    return -1
 
 
 # --------------------------------------------------------------------------------------------

@@ -108,6 +108,48 @@ def test_separation_brings_every_patch_under_alpha(mesh, alpha):
     assert len(np.unique(np.c_[out, labels], axis=0)) == out.max() + 1
 
 
+def _worst_first_reference(topo, labels, alpha, max_patches):
+    # the bounded separation as it was written before its numba kernel: heapq and split_faces
+    import heapq
+
+    labels = vsa.compact(labels)
+    a = patches.normal_variance(topo, labels)
+    area = np.bincount(labels, weights=topo.face_areas, minlength=len(a))
+    heap = [(-area[r] * a[r], int(r)) for r in np.flatnonzero(a > alpha)]
+    heapq.heapify(heap)
+    k = int(labels.max()) + 1
+    order = np.argsort(labels, kind="stable")
+    members = dict(enumerate(np.split(order, np.cumsum(np.bincount(labels, minlength=k))[:-1])))
+    while heap and k < max_patches:
+        _, r = heapq.heappop(heap)
+        faces = members[r]
+        if len(faces) < 2:
+            continue
+        second = vsa.split_faces(topo, faces, r, 10)
+        labels[faces[second]] = k
+        members[r], members[k] = faces[~second], faces[second]
+        half = second.astype(np.int64)
+        ah = patches.normal_variance(topo, half, faces)
+        areas = np.bincount(half, weights=topo.face_areas[faces], minlength=2)
+        for h, label in enumerate((r, k)):
+            if ah[h] > alpha:
+                heapq.heappush(heap, (-areas[h] * ah[h], label))
+        k += 1
+    return vsa.compact(labels)
+
+
+@pytest.mark.parametrize("mesh", ["icosphere", "capsule", "annulus", "cube"])
+@pytest.mark.parametrize("k, cap", [(3, 12), (5, 40), (8, 1000)])
+def test_bounded_separation_kernel_splits_as_the_python_loop(mesh, k, cap):
+    """The numba kernel against the heapq loop it replaced: the same patches, label for label,
+    from splits in the same order (the cube's equal sides tie in the heap: the lower label first)."""
+    topo = grid_cube(6) if mesh == "cube" else MESHES[mesh]()
+    labels, _, _ = vsa.vsa(topo, k)
+    for alpha in (0.003, 0.01, 0.03):
+        got = patches.separate(topo, labels, alpha, max_patches=cap)
+        assert np.array_equal(got, _worst_first_reference(topo, labels.copy(), alpha, cap))
+
+
 @pytest.mark.parametrize("cap", [4, 6, 9])
 def test_bounded_separation_splits_worst_first_up_to_the_cap(cap):
     topo = MESHES["icosphere"]()
