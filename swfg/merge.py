@@ -29,7 +29,7 @@ from scipy.spatial import cKDTree
 from . import graph
 from .npsum import npsum
 from .params import check, is_number
-from .wireframe import KINDS, Curve
+from .wireframe import KINDS, made_curve
 
 #: kind codes, in order of precedence when one mesh edge is claimed by several chains
 BOUNDARY, FEATURE, EXTENSION = 0, 1, 2
@@ -473,7 +473,7 @@ def merge_wireframe(topo, labels, chains, *, tol, min_run=None, corner_angle=60.
         # join it to the network), one of extension edges only by the extension stage; the
         # majority kind alone would call a short crest line with long extensions an extension
         stage = np.where(w[:, FEATURE] > 0, FEATURE, np.where(w[:, EXTENSION] > 0, EXTENSION, BOUNDARY))
-        curves = [Curve(q, kind=KINDS[int(k)], stage=CHAIN_STAGES[int(g)]) for q, k, g in zip(parts, kinds, stage)]
+        curves = [made_curve(q, KINDS[k], CHAIN_STAGES[g]) for q, k, g in zip(parts, kinds.tolist(), stage.tolist())]
     stats["n_corners"] = n_corners
     return MergeResult(curves=curves, stats=stats)
 

@@ -80,19 +80,23 @@ def pack_curves(curves):
 
 
 def unpack_curves(packed) -> list[Curve]:
-    """The curves :func:`pack_curves` packed (their vertices views of one array). They were
-    valid when packed, so ``Curve.__post_init__`` is not run again."""
+    """The curves :func:`pack_curves` packed (their vertices views of one array): valid when
+    packed, they are made again without their checks (:func:`made_curve`)."""
     if isinstance(packed, list):
         return packed
     ends = np.cumsum(packed["sizes"])
     v = packed["vertices"]
-    out = []
-    for a, b, kind, sharp, stage in zip((ends - packed["sizes"]).tolist(), ends.tolist(), packed["kind"],
-                                        packed["sharp"], packed["stage"]):
-        c = object.__new__(Curve)
-        c.__dict__.update(vertices=v[a:b], kind=kind, sharp=sharp, points=None, stage=stage)
-        out.append(c)
-    return out
+    return [made_curve(v[a:b], kind, stage, sharp) for a, b, kind, sharp, stage in
+            zip((ends - packed["sizes"]).tolist(), ends.tolist(), packed["kind"], packed["sharp"], packed["stage"])]
+
+
+def made_curve(vertices: np.ndarray, kind: str, stage: str | None, sharp: bool = False) -> Curve:
+    """A Curve without its checks, from parts known to be valid: (k,) int64 ``vertices`` and a
+    ``kind`` and ``stage`` of :data:`KINDS` and :data:`STAGES` (a search candidate's merge
+    makes hundreds of curves: 681 on the vase's proxy, whose checks took 1 ms)."""
+    c = object.__new__(Curve)
+    c.__dict__.update(vertices=vertices, kind=kind, sharp=sharp, points=None, stage=stage)
+    return c
 
 
 @dataclass
