@@ -81,8 +81,10 @@ def choose_method(wf, threshold: float = SHARP_RATIO_THRESHOLD) -> str:
     return "smooth" if sharp_ratio(wf) < threshold else "cycles"
 
 
-def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
-    """Mesh-edge ids of the curves' consecutive vertex pairs (unique, sorted).
+def wire_edge_ids(topo: Topology, curves, subset=None):
+    """Mesh-edge ids of the curves' consecutive vertex pairs (unique, sorted); with ``subset``
+    ((len(curves),) bool) also those of the curves it selects (the sharp ones), from the same
+    look-up.
 
     Raises
     ------
@@ -99,14 +101,14 @@ def wire_edge_ids(topo: Topology, curves) -> np.ndarray:
             i = int(np.searchsorted(np.cumsum(lens), np.flatnonzero(bad)[0], side="right"))
             raise ValueError(f"wireframe curve {i}: vertex ids out of range [0, {n})")
     pairs, owner = chain_steps([c.vertices for c in curves])
-    if not len(pairs):
-        return np.empty(0, np.int64)
-    e = topo.edge_ids(pairs)  # one search for all curves (thousands at 1M)
+    e = topo.edge_ids(pairs) if len(pairs) else np.empty(0, np.int64)  # one search for all curves
     if (e < 0).any():  # name the first curve with a non-edge pair
         t = int(np.flatnonzero(e < 0)[0])
         raise ValueError(f"wireframe curve {int(owner[t])}: vertices {int(pairs[t, 0])}-{int(pairs[t, 1])} are "
                          f"not joined by a mesh edge (curves must follow mesh edges)")
-    return unique_keys(e)
+    if subset is None:
+        return unique_keys(e)
+    return unique_keys(e), unique_keys(e[np.asarray(subset, dtype=bool)[owner]])
 
 
 def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
@@ -318,7 +320,7 @@ def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = S
     ratio = sharp_ratio(wf)
     used = choose_method(wf, sharp_ratio_threshold) if method == "auto" else method
     curves = [c for c in wf.curves if len(c.vertices)]
-    wire = wire_edge_ids(topo, curves)
+    wire, sharp_wire = wire_edge_ids(topo, curves, [c.sharp for c in curves])
     regions = cut_regions(topo, wire)
     n_regions = int(regions.max()) + 1
 
@@ -339,11 +341,7 @@ def reconstruct(V, F, wf, method: str = "auto", sharp_ratio_threshold: float = S
         return na(f"{len(bad)} of {n_comp} surface components have no wireframe vertex "
                   f"(first: component {int(bad[0])}, {size} faces)")
 
-    if used == "cycles":
-        labels = regions
-    else:
-        sharp = [c for c in curves if c.sharp]
-        labels = cut_regions(topo, wire_edge_ids(topo, sharp))
+    labels = regions if used == "cycles" else cut_regions(topo, sharp_wire)
     Fs, owner = split_vertices(F, labels, n)
     pin_s = pinned[owner]
     X = fair(Fs, len(owner), pin_s, V[owner[pin_s]])
