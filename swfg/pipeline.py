@@ -28,7 +28,7 @@ Stages, with the names used in ``Wireframe.timing["stages"]``:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -346,7 +346,8 @@ def _extract(V, F, p: SWFGParams, topo, say, stages, curv, workers: int = 1) -> 
             best, confirmed = chosen, []
         else:
             warm = transfer_labels(proxy_topo, chosen.raw, topo, frame)
-            best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, p, n, w), objective, s,
+            pf = p if s.final_teleports is None else replace(p, vsa=replace(p.vsa, max_teleports=s.final_teleports))
+            best, confirmed = search_mod.confirm(lambda n, w: candidate(topo, curv, pf, n, w), objective, s,
                                                  chosen.n, ns, warm, say)
         # the chosen extraction's own stages; everything else (proxy search, the other
         # confirmations, every objective) is the search

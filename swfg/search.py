@@ -83,6 +83,13 @@ class SearchParams:
     confirm_max : at most this many full-resolution candidates (each costs an extraction and an
         objective; on a smooth torus the objective improves by more than ``tol`` at every n, and
         the walk went on to ``n_max``)
+    final_teleports : VSA teleports of the full-resolution extraction of the chosen n (and of
+        the confirmations); None: ``vsa.max_teleports``. Its warm start is the proxy's
+        partition, teleported on the proxy already; the 4 teleports again at full resolution were
+        40-65 % of that extraction's VSA (fighter 118 -> 60 ms without). Without them, on the
+        27 meshes of the README's comparison: the same n, and final H 0.95x (stand-ins,
+        geometric mean) and 1.01x (HexMe parts); 14 the same, 7 within 1 %, 4 lower by 3-27 %
+        and 2 higher (raised 3 %, HexMe i05o_m5 19 %)
     """
 
     n0: int = 10
@@ -97,6 +104,7 @@ class SearchParams:
     proxy_faces: int | None = 5000
     confirm: int = 0
     confirm_max: int = 3
+    final_teleports: int | None = 0
 
     @property
     def label(self) -> str:
@@ -114,6 +122,8 @@ class SearchParams:
               "in (0, 1]")
         check(self.confirm >= 0, "search", "confirm", self.confirm, ">= 0")
         check(self.confirm_max >= 1, "search", "confirm_max", self.confirm_max, ">= 1")
+        check(self.final_teleports is None or self.final_teleports >= 0, "search", "final_teleports",
+              self.final_teleports, ">= 0 or null (vsa.max_teleports)")
         check(self.proxy_faces is None or self.proxy_faces >= 100, "search", "proxy_faces",
               self.proxy_faces, ">= 100 or null (no proxy mesh)")
 

@@ -130,7 +130,7 @@ def test_grid_clamps_to_components_and_faces():
 
 @pytest.mark.parametrize("bad", [{"n0": 0}, {"tol": -1.0}, {"objective": "rms"}, {"samples_per_face": 0},
                                  {"coarse": 0}, {"proxy_faces": 10}, {"confirm_max": 0}, {"quantile": 0},
-                                 {"quantile": 1.5}])
+                                 {"quantile": 1.5}, {"final_teleports": -1}])
 def test_bad_parameters(bad):
     with pytest.raises(ValueError):
         SearchParams(**bad)
