@@ -243,6 +243,24 @@ def _load_numba():
     npsum(np.zeros(1))
 
 
+#: the mesh topology's properties the full-resolution extraction after the search computes first
+#: when nothing was computed before (as in ``swfg.methods.run`` on bare arrays; the curvature,
+#: in its own process, keeps its own): ~80 ms of the vase's 200 ms final extraction
+FINAL_TOPOLOGY = ("face_centroids", "face_normals", "face_areas", "face_neighbors", "face_adjacency",
+                  "face_components", "vertex_faces", "vertex_adjacency", "vertex_normals", "edge_lengths",
+                  "dihedral", "diagonal")
+
+
+def _topology_for_the_final(topo) -> list:
+    """Tasks that compute :data:`FINAL_TOPOLOGY` and VSA's flood layout of the mesh, for the search
+    to run while it waits for its worker (each a few ms at 30k faces)."""
+    from functools import partial
+
+    from .vsa import flood_layout
+
+    return [partial(getattr, topo, name) for name in FINAL_TOPOLOGY] + [partial(flood_layout, topo)]
+
+
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
@@ -269,6 +287,8 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
+        if ts is not topo:
+            scorer.meanwhile(_topology_for_the_final(topo))
         chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)

@@ -140,8 +140,15 @@ class Worker:
         import multiprocessing
 
         self.name = f"swfg-{getattr(fn, '__name__', 'work')}"
-        self._fn, self._args, self.timing, self._proc = fn, args, None, None
+        self._fn, self._args, self.timing, self._proc, self._idle = fn, args, None, None, []
         self.forked = fork and not multiprocessing.current_process().daemon
+
+    def meanwhile(self, tasks) -> None:
+        """Callables for this process to run while it waits for a result of the child, one at a
+        time, each once, in order (a wait overruns by at most the task under way): work needed
+        later anyway, done in time that was idle. In place (not forked), nothing waits: they
+        are left to whoever needs their results."""
+        self._idle = list(tasks)[::-1]
 
     def _start(self):
         import multiprocessing
@@ -182,6 +189,8 @@ class Worker:
 
     def _result(self, k):
         while k not in self._early:  # the results come in the order the jobs were sent
+            while self._idle and not self._results.poll():
+                self._idle.pop()()
             try:
                 self._early[self._got] = self._results.recv()
             except EOFError:

@@ -405,7 +405,7 @@ def _flood(seeds, proxies, geo, nbr, order, out, q, bits):
     pushes alone. (Integer keys order and tie exactly as the rounded errors ``round(error / q) q``
     do; they stay below 2**63 as long as no face has 2e9 times the mean area.)
 
-    Faces are numbered in the packed order of :func:`_layout` (``seeds`` too): ``geo`` (m, 4)
+    Faces are numbered in the packed order of :func:`flood_layout` (``seeds`` too): ``geo`` (m, 4)
     ``[normal, area]``, ``nbr`` (m, 3) int32 neighbours (-1: none), ``order`` (m,) the face's own
     id. ``out`` (m,), by own id, must be -1; on return every face reachable from a seed holds its
     proxy index. A heap item is ``face << bits | proxy`` (``2**bits`` ≥ the proxy count)."""
@@ -476,7 +476,7 @@ def flood(topo: Topology, seeds, proxies) -> np.ndarray:
     -------
     (m,) int64 proxy index per face; -1 for faces no seed reaches (a component without a seed).
     """
-    lay = _layout(topo)
+    lay = flood_layout(topo)
     seeds = np.asarray(seeds, dtype=np.int64)
     out = np.full(len(lay.order), -1, dtype=np.int64)
     bits = max(1, (len(seeds) - 1).bit_length())
@@ -505,7 +505,7 @@ class _Layout:
     nbr: np.ndarray
 
 
-def _layout(topo) -> _Layout:
+def flood_layout(topo) -> _Layout:
     """The flood layout of ``topo`` (a Topology or :class:`Faces`), built once and kept on it."""
     lay = topo.__dict__.get("_flood_layout")
     if lay is None:
@@ -548,7 +548,7 @@ def restrict(topo: Topology, idx, scratch=None) -> Faces:
     scratch[idx] = np.arange(len(idx))
     local = scratch[nb]  # nb = -1 reads the last entry, which is never set
     scratch[idx] = -1
-    return Faces(topo.face_normals[idx], topo.face_areas[idx], local, _layout(topo).rank[idx])
+    return Faces(topo.face_normals[idx], topo.face_areas[idx], local, flood_layout(topo).rank[idx])
 
 
 # --------------------------------------------------------------------------------------------

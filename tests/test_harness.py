@@ -309,6 +309,24 @@ def test_worker_forks_at_its_first_job():
             _LOADED.clear()
 
 
+def _slow_square(x):
+    time.sleep(0.3)
+    return x * x
+
+
+def test_worker_runs_its_idle_tasks_while_waiting():
+    """Tasks run in this process while a result is awaited, each once and in order; in place
+    there is no wait, and they are not run."""
+    ran = []
+    with process.Worker(_slow_square) as w:
+        w.meanwhile([lambda: ran.append((1, os.getpid())), lambda: ran.append((2, os.getpid()))])
+        assert w.submit(3)() == 9 and ran == [(1, os.getpid()), (2, os.getpid())]
+        assert w.submit(4)() == 16 and len(ran) == 2  # each once
+    with process.Worker(_slow_square, fork=False) as w:
+        w.meanwhile([lambda: ran.append(3)])
+        assert w.submit(2)() == 4 and len(ran) == 2
+
+
 def test_worker_that_died_is_reported_and_never_written_to():
     """A job for a dead child raises "died" at its wait, and submitting it does not write to the
     dead pipe, which with SIGPIPE at its default (as after gmsh.initialize) would end this

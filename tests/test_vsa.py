@@ -386,7 +386,7 @@ def test_flood_does_not_depend_on_the_face_layout(mesh):
                                                 np.column_stack([topo.face_normals, topo.face_areas]),
                                                 nb.astype(np.int32))
     assert np.array_equal(vsa.flood(own, seeds, P), zorder)
-    assert not np.array_equal(vsa._layout(topo).order, np.arange(m))  # the layout did reorder
+    assert not np.array_equal(vsa.flood_layout(topo).order, np.arange(m))  # the layout did reorder
     w = topo.face_normals * topo.face_areas[:, None]
     S, A = vsa.region_sums(topo, zorder, 6)
     assert np.array_equal(S, np.stack([np.bincount(zorder, weights=w[:, c], minlength=6) for c in range(3)], 1))
