@@ -207,15 +207,18 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
 #: systems of at most this many unknowns are solved by SuperLU (scipy): as fast as PARDISO there
 #: (3-4 ms at the search's 5,000-face proxy meshes, 1.6k unknowns; PARDISO is 2x faster from
 #: ~10k), and a process that only solves small systems (an extraction: its search reconstructs
-#: only the proxy) never loads MKL (~80 MB resident)
+#: only the proxy) never loads MKL (~80 MB resident). In its symmetric mode (minimum degree on
+#: Q + Qᵀ, diagonal pivots: the system is SPD): 4.7 -> 3.1 ms a search candidate on the vase's
+#: proxy; the search's values moved by at most 4.5e-12 (relative), the same n and final H on the
+#: 27 meshes of the README's comparison
 SMALL_SYSTEM = 5000
 
 
 def spd_solve(Q, B) -> np.ndarray:
     """``Q⁻¹ B`` for a sparse symmetric positive definite ``Q``, one factorisation for all columns.
 
-    MKL PARDISO's supernodal Cholesky (``mtype=2``, one thread), SuperLU for systems of at most
-    :data:`SMALL_SYSTEM` unknowns. Measured on the reduced fairing
+    MKL PARDISO's supernodal Cholesky (``mtype=2``, one thread), SuperLU (symmetric mode) for
+    systems of at most :data:`SMALL_SYSTEM` unknowns. Measured on the reduced fairing
     systems of 1M-triangle meshes (475k-495k unknowns, one core, CPU time): 3.6-5.5 s and
     +0.65 GB, where SuperLU took 13-29 s and 1.8 GB and cholespy's CHOLMOD (reference BLAS)
     11-14 s; pyamg-preconditioned CG needed 160 iterations at 50k (4th-order operator) and was
@@ -234,7 +237,8 @@ def spd_solve(Q, B) -> np.ndarray:
     if Q.shape[0] <= SMALL_SYSTEM:
         from scipy.sparse.linalg import splu
 
-        return splu(sp.csc_matrix(Q)).solve(np.asarray(B, dtype=np.float64))
+        return splu(sp.csc_matrix(Q), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                    options={"SymmetricMode": True}).solve(np.asarray(B, dtype=np.float64))
     solver, mkl = _pardiso()
     U = _upper(Q)  # PARDISO reads the upper triangle of a symmetric matrix
     # one MKL thread: on this shared 2-core machine two OpenMP threads took 13.7 s wall for a
