@@ -126,9 +126,14 @@ def patch_boundary_edges(topo, labels) -> np.ndarray:
 
 
 def edge_graph(topo) -> sp.csr_matrix:
-    """(n, n) symmetric CSR of edge lengths (for shortest mesh paths)."""
-    e, w, n = topo.edges, topo.edge_lengths, len(topo.V)
-    return sp.csr_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+    """(n, n) symmetric CSR of edge lengths (for shortest mesh paths), built once and kept on
+    ``topo`` (every search candidate's merge on the proxy mesh asks for it)."""
+    G = topo.__dict__.get("_edge_graph")
+    if G is None:
+        e, w, n = topo.edges, topo.edge_lengths, len(topo.V)
+        G = sp.csr_matrix((np.r_[w, w], (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])), shape=(n, n))
+        topo.__dict__["_edge_graph"] = G
+    return G
 
 
 def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None, normals=None,

@@ -187,7 +187,7 @@ def with_features(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     return cand
 
 
-def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
+def complete(topo, curv, p: SWFGParams, cand: Candidate, jaggedness: bool = True) -> Candidate:
     """``cand`` (:func:`partition`) with its curves: its features (:func:`with_features`, unless
     done) merged into one wireframe graph with sharp flags; completed in place and returned.
     ``curv``: the mesh's Curvature, or a callable returning it, called only now (a curvature
@@ -202,7 +202,9 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     to ``n_chains_dropped``), ``dup_chains_kept``, ``n_duplicate_runs``, ``n_reconnections``, at
     ``dup_tol_used``; ``n_corners``; the straightening's counts (``straighten_*``, when on);
     ``boundary_jaggedness`` (median over non-sharp boundary curves,
-    :func:`swfg.straighten.boundary_jaggedness`). The final curves per stage are ``by_stage`` /
+    :func:`swfg.straighten.boundary_jaggedness`; not with ``jaggedness`` False, as for the
+    search's proxy candidates, whose statistics nothing reads: 1-1.5 ms each on the vase and
+    mixer proxies). The final curves per stage are ``by_stage`` /
     ``length_by_stage`` (:func:`swfg.wireframe.compute_stats`). No later step removes curves:
     there is no minimum-length filter in SWFG's merge.
     """
@@ -218,7 +220,8 @@ def complete(topo, curv, p: SWFGParams, cand: Candidate) -> Candidate:
     classify_sharp(res.curves, topo, p.sharp_angle_deg)
     cand.stages["merge_s"] = time.perf_counter() - t0
     cand.stats.update(res.stats, dup_tol_used=tol, dup_tol_sharp_used=p.merge.tolerance_sharp(topo))
-    cand.stats.update(boundary_jaggedness(res.curves, topo.V))
+    if jaggedness:
+        cand.stats.update(boundary_jaggedness(res.curves, topo.V))
     cand.curves, cand.chains = res.curves, None
     return cand
 
@@ -229,8 +232,9 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
 
 
 def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
-    """A search candidate completed and its objective: ``(value, candidate)``."""
-    cand = complete(topo, curv, p, cand)
+    """A search candidate completed (without the jaggedness statistic) and its objective:
+    ``(value, candidate)``."""
+    cand = complete(topo, curv, p, cand, jaggedness=False)
     return float(objective(cand)), cand
 
 
