@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import numpy as np
 
@@ -249,7 +250,7 @@ def _load_numba():
 
 #: the mesh topology's properties the full-resolution extraction after the search computes first
 #: when nothing was computed before (as in ``swfg.methods.run`` on bare arrays; the curvature,
-#: in its own process, keeps its own): ~80 ms of the vase's 200 ms final extraction
+#: in its own process, keeps its own): ~80 ms at the vase's 27k faces
 FINAL_TOPOLOGY = ("face_centroids", "face_normals", "face_areas", "face_neighbors", "face_adjacency",
                   "face_components", "vertex_faces", "vertex_adjacency", "vertex_normals", "edge_lengths",
                   "dihedral", "diagonal")
@@ -258,8 +259,6 @@ FINAL_TOPOLOGY = ("face_centroids", "face_normals", "face_areas", "face_neighbor
 def _topology_for_the_final(topo) -> list:
     """Tasks that compute :data:`FINAL_TOPOLOGY` and VSA's flood layout of the mesh, for the search
     to run while it waits for its worker (each a few ms at 30k faces)."""
-    from functools import partial
-
     from .vsa import flood_layout
 
     return [partial(getattr, topo, name) for name in FINAL_TOPOLOGY] + [partial(flood_layout, topo)]
