@@ -99,10 +99,24 @@ def transfer_labels(coarse_topo, labels, topo, frame=None) -> np.ndarray:
     it too, so that equidistant coarse faces (symmetric parts) are exact ties, not decided by
     last bits.
     """
-    from scipy.spatial import cKDTree
-
     if coarse_topo is topo:
         return np.asarray(labels, dtype=np.int64)
+    return np.asarray(labels, dtype=np.int64)[nearest_coarse_faces(coarse_topo, topo, frame)]
+
+
+def nearest_coarse_faces(coarse_topo, topo, frame=None) -> np.ndarray:
+    """(m,) int64: the coarse face whose centroid is nearest to each face's of the mesh (in the
+    coarse mesh's grid ``frame``), :func:`transfer_labels`' map. It does not depend on the
+    labels, so it is kept on ``coarse_topo`` for the last mesh and frame asked for: the search
+    makes it while it waits for its worker, and its extraction at full resolution only reads
+    it (~20 ms at 30k faces)."""
+    from scipy.spatial import cKDTree
+
+    kept = coarse_topo.__dict__.get("_nearest_of")
+    if kept is not None and kept[0] is topo and kept[1] is frame:
+        return kept[2]
     c = topo.face_centroids if frame is None else to_frame(topo.face_centroids, frame)
     _, idx = cKDTree(coarse_topo.face_centroids).query(c)
-    return np.asarray(labels, dtype=np.int64)[idx]
+    idx = np.asarray(idx, dtype=np.int64)
+    coarse_topo.__dict__["_nearest_of"] = (topo, frame, idx)
+    return idx

@@ -256,12 +256,15 @@ FINAL_TOPOLOGY = ("face_centroids", "face_normals", "face_areas", "face_neighbor
                   "dihedral", "diagonal")
 
 
-def _topology_for_the_final(topo) -> list:
-    """Tasks that compute :data:`FINAL_TOPOLOGY` and VSA's flood layout of the mesh, for the search
-    to run while it waits for its worker (each a few ms at 30k faces)."""
+def _for_the_final(topo, proxy_topo, frame) -> list:
+    """Tasks that compute :data:`FINAL_TOPOLOGY`, VSA's flood layout of the mesh and the map that
+    carries the proxy's labels over (:func:`swfg.coarse.nearest_coarse_faces`), for the search to
+    run while it waits for its worker (each a few ms at 30k faces)."""
+    from .coarse import nearest_coarse_faces
     from .vsa import flood_layout
 
-    return [partial(getattr, topo, name) for name in FINAL_TOPOLOGY] + [partial(flood_layout, topo)]
+    return ([partial(getattr, topo, name) for name in FINAL_TOPOLOGY]
+            + [partial(flood_layout, topo), partial(nearest_coarse_faces, proxy_topo, topo, frame)])
 
 
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
@@ -285,13 +288,14 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     s = p.search
     Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_numba)
     ts = topo if ts is None else ts
-    # the features of every proxy candidate need it; computed once
+    # the features of every proxy candidate need it; computed once (in a child beside the first
+    # candidate's partition it saved nothing: three processes then share the two cores)
     cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
         if ts is not topo:
-            scorer.meanwhile(_topology_for_the_final(topo))
+            scorer.meanwhile(_for_the_final(topo, ts, frame))
         chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from swfg.coarse import coarse_mesh, transfer_labels
+from swfg.coarse import coarse_mesh, nearest_coarse_faces, transfer_labels
 
 
 def test_coarse_mesh_is_a_valid_decimation_or_the_mesh_itself():
@@ -50,7 +50,10 @@ def test_transfer_labels_follows_the_nearest_coarse_face():
     Vs, Fs, frame, _ = coarse_mesh(V, F, 600)
     ts = Topology(Vs, Fs)
     octant = lambda c: (c[:, 0] > 0) + 2 * (c[:, 1] > 0) + 4 * (c[:, 2] > 0)  # noqa: E731
+    near = nearest_coarse_faces(ts, topo, frame)
+    assert nearest_coarse_faces(ts, topo, frame) is near  # kept for this mesh and frame
     got = transfer_labels(ts, octant(ts.face_centroids + frame[0]), topo, frame)
+    assert np.array_equal(got, octant(ts.face_centroids + frame[0])[near])
     assert (got == octant(topo.face_centroids)).mean() > 0.9  # only faces along the cuts differ
     assert transfer_labels(topo, np.arange(len(F)), topo).tolist() == list(range(len(F)))
 
