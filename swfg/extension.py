@@ -230,8 +230,8 @@ def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: 
 
     # walkers: one per open endpoint not already on a target, in curve/end order
     size = np.array([len(c) for c in chains], dtype=np.int64)
-    head = np.array([c[0] for c in chains], dtype=np.int64)
-    tail = np.array([c[-1] for c in chains], dtype=np.int64)
+    head = np.array([c[0] if len(c) else -1 for c in chains], dtype=np.int64)
+    tail = np.array([c[-1] if len(c) else -1 for c in chains], dtype=np.int64)
     open_ = np.flatnonzero((size >= 2) & (head != tail))
     cid = np.repeat(open_, 2)
     end = np.tile([0, 1], len(open_))

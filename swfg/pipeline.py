@@ -232,10 +232,11 @@ def candidate(topo, curv, p: SWFGParams, n: int, warm_start=None) -> Candidate:
     return complete(topo, curv, p, partition(topo, p, n, warm_start))
 
 
-def _scored(topo, curv, p: SWFGParams, objective, cand: Candidate):
-    """A search candidate completed (without the jaggedness statistic) and its objective:
-    ``(value, candidate)``."""
-    cand = complete(topo, curv, p, cand, jaggedness=False)
+def _scored(topo, curv, p: SWFGParams, objective, jaggedness: bool, cand: Candidate):
+    """A search candidate completed and its objective: ``(value, candidate)``. ``jaggedness``:
+    its statistic too (a candidate on the mesh itself may be the result; on a proxy mesh it is
+    not, and the statistic is skipped)."""
+    cand = complete(topo, curv, p, cand, jaggedness=jaggedness)
     return float(objective(cand)), cand
 
 
@@ -293,7 +294,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     cs = (curv() if callable(curv) else curv) if curv is not None and ts is topo else curvature(ts)
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
-    with Worker(_scored, ts, cs, p, objective, fork=workers > 1) as scorer:
+    with Worker(_scored, ts, cs, p, objective, ts is topo, fork=workers > 1) as scorer:
         if ts is not topo:
             scorer.meanwhile(_for_the_final(topo, ts, frame))
         chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),

@@ -146,8 +146,8 @@ class Worker:
     def meanwhile(self, tasks) -> None:
         """Callables for this process to run while it waits for a result of the child, one at a
         time, each once, in order (a wait overruns by at most the task under way): work needed
-        later anyway, done in time that was idle. In place (not forked), nothing waits: they
-        are left to whoever needs their results."""
+        later anyway, done in time that was idle; one that raises is dropped. In place (not
+        forked), nothing waits: they are left to whoever needs their results."""
         self._idle = list(tasks)[::-1]
 
     def _start(self):
@@ -190,7 +190,10 @@ class Worker:
     def _result(self, k):
         while k not in self._early:  # the results come in the order the jobs were sent
             while self._idle and not self._results.poll():
-                self._idle.pop()()
+                try:
+                    self._idle.pop()()
+                except Exception:  # optional work: whoever needs its result meets the error there
+                    pass
             try:
                 self._early[self._got] = self._results.recv()
             except EOFError:

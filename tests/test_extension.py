@@ -154,6 +154,18 @@ def test_endpoint_already_on_a_target_and_closed_curves_are_not_extended():
     assert extend_endpoints(topo, [curve, loop], np.zeros(len(topo.V)), targets) == []
 
 
+def test_empty_and_single_vertex_curves_are_skipped():
+    topo, idx = grid(40)
+    curve = row(idx, 20, 8, 16)
+    targets = np.zeros(len(topo.V), bool)
+    targets[idx[32, :]] = targets[idx[0, :]] = True
+    k = np.zeros(len(topo.V))
+    alone = extend_endpoints(topo, [curve], k, targets, lam=0.0, max_length=0.5)
+    mixed = extend_endpoints(topo, [np.zeros(0, dtype=np.int64), curve, idx[5, 5:6]], k, targets, lam=0.0, max_length=0.5)
+    assert len(alone) == 2 and [(x.curve, x.end, x.vertices.tolist(), x.joined) for x in mixed] == \
+        [(x.curve + 1, x.end, x.vertices.tolist(), x.joined) for x in alone]
+
+
 def test_lambda_out_of_range_is_refused():
     topo, idx = grid(4)
     with pytest.raises(ValueError, match="lambda"):

@@ -315,12 +315,12 @@ def _slow_square(x):
 
 
 def test_worker_runs_its_idle_tasks_while_waiting():
-    """Tasks run in this process while a result is awaited, each once and in order; in place
-    there is no wait, and they are not run."""
+    """Tasks run in this process while a result is awaited, each once and in order, one that
+    raises dropped; in place there is no wait, and they are not run."""
     ran = []
     with process.Worker(_slow_square) as w:
-        w.meanwhile([lambda: ran.append((1, os.getpid())), lambda: ran.append((2, os.getpid()))])
-        assert w.submit(3)() == 9 and ran == [(1, os.getpid()), (2, os.getpid())]
+        w.meanwhile([lambda: ran.append((1, os.getpid())), lambda: 1 / 0, lambda: ran.append((2, os.getpid()))])
+        assert w.submit(3)() == 9 and ran == [(1, os.getpid()), (2, os.getpid())]  # the failing one dropped
         assert w.submit(4)() == 16 and len(ran) == 2  # each once
     with process.Worker(_slow_square, fork=False) as w:
         w.meanwhile([lambda: ran.append(3)])
