@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .graph import segment_cumsums, unique_keys
+from .graph import chain_steps, segment_cumsums, unique_keys
 from .params import check, is_number
 
 #: how many of the walker's last path vertices are excluded as candidates (short loops);
@@ -179,7 +179,8 @@ def _owners_and_arcs(P, chains):
     pv, pc = pair // len(chains), pair % len(chains)
     owner = np.full(n, -1, dtype=np.int64)
     owner[pv] = np.where(np.bincount(pv, minlength=n)[pv] == 1, pc, -2)
-    step = np.linalg.norm(P[cat[1:]] - P[cat[:-1]], axis=1)[which[1:] == which[:-1]]
+    pairs, _ = chain_steps(chains)
+    step = np.linalg.norm(P[pairs[:, 1]] - P[pairs[:, 0]], axis=1)
     start = np.cumsum(size) - size
     ns = np.maximum(size - 1, 0)
     along = segment_cumsums(step, np.cumsum(ns) - ns, ns)  # each chain's np.cumsum of its steps

@@ -133,7 +133,7 @@ class Worker:
     The child is forked at the first job, so it inherits what this process loaded until then:
     numba's compiled kernels above all. The search's scorer, forked before the first candidate
     was built, loaded them again itself, and in a fresh process that first load (numba's CPU
-    target, ~0.25 s) came on top of this process's own: the search waited for both.
+    target, ~0.2 s) came on top of this process's own: the search waited for both.
     """
 
     def __init__(self, fn, *args, fork: bool = True):

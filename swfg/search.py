@@ -430,13 +430,12 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
     # the bounds in decreasing order as far as the rounds read them: those down to the 8 top-th
     # largest (a stable sort of all 15,000 took 1.3 ms a candidate), all of them when needed
     order = _largest_first(bound, max(8 * top, 256))
+    desc = bound[order]
     d = np.zeros(N)
     # a first round of twice the values read: the bounds are exact for 99.2-99.99 % of the
     # samples, so it is mostly the last (4x took 1.0 ms of exact queries a candidate, 2x 0.55)
     tree_b, done, upto = None, 0, min(N, max(2 * top, 64))
-    while True:
-        if upto > len(order):
-            order = _largest_first(bound, N)
+    while True:  # upto never passes len(order): the first round's 2 top, then desc's searchsorted
         new = order[done:upto]
         ia, ib = new[new < len(Pa)], new[new >= len(Pa)]
         if len(ia):
@@ -448,9 +447,9 @@ def hausdorff(Va, Fa, Vb, Fb, *, samples_per_face: float, seed: int, quantile: f
         kth = np.partition(d[order[:done]], done - top)[done - top]  # top-th largest measured
         if done == N:
             break
-        if done == len(order):
+        if done == len(order):  # the rounds read past the partial order: all of it
             order = _largest_first(bound, N)
-        desc = bound[order]
+            desc = bound[order]
         if desc[done] <= kth:
             break
         # every sample whose bound exceeds kth is needed (kth only grows); at most twice as many

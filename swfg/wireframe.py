@@ -93,7 +93,7 @@ def unpack_curves(packed) -> list[Curve]:
 def made_curve(vertices: np.ndarray, kind: str, stage: str | None, sharp: bool = False) -> Curve:
     """A Curve without its checks, from parts known to be valid: (k,) int64 ``vertices`` and a
     ``kind`` and ``stage`` of :data:`KINDS` and :data:`STAGES` (a search candidate's merge
-    makes hundreds of curves: 681 on the vase's proxy, whose checks took 1 ms)."""
+    makes hundreds of curves: the vase's proxy 681, in 1.6 ms with their checks, 0.9 without)."""
     c = object.__new__(Curve)
     c.__dict__.update(vertices=vertices, kind=kind, sharp=sharp, points=None, stage=stage)
     return c
