@@ -219,7 +219,6 @@ def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: 
     if not 0.0 <= lam <= 1.0:
         raise ValueError(f"lambda must be in [0, 1], got {lam}")
     P = topo.V
-    n = len(P)
     N = topo.vertex_normals if normals is None else np.asarray(normals, dtype=np.float64)
     targets = np.asarray(targets, dtype=bool)
     Lcur = curvature_term(topo, k)
@@ -294,25 +293,54 @@ def extend_endpoints(topo, curves, k, targets, *, lam: float = 0.5, max_length: 
         stop = dead | hit | (length[a] >= max_length)
         active[a[stop]] = False
 
-    # sequential resolution: an accepted extension is a target for the ones after it
-    taken = np.zeros(n, dtype=bool)
+    return _resolve(P, path, steps, joined, cid, end)
+
+
+def _resolve(P, path, steps, joined, cid, end) -> list[Extension]:
+    """The walks made into extensions in order, each accepted one a target for the ones after
+    it: a walk that meets an accepted extension ends there, joined; one that starts where an
+    accepted one ends comes back as its endpoint alone, joined; one that revisits a vertex
+    beyond the walk's recent window is dropped.
+
+    Parameters
+    ----------
+    P : (n, 3) vertex positions
+    path : (W, S) int64 the walks' vertices (-1 after the last); steps : (W,) int64 their steps
+    joined : (W,) bool the walk reached a target; cid, end : (W,) int64 its curve and end
+    """
+    # what does not depend on the walks before is computed for all at once (the loop ran ~20 µs
+    # a walk on its own numpy calls): the walks' vertices flat, walk after walk, their steps'
+    # lengths (``el[off[w] + j]``: step j of walk w; the pairs across two walks are never read)
+    # and the first step of each walk that revisits one of its vertices (its whole length: none)
+    size = steps + 1
+    flat = path[np.arange(path.shape[1]) < size[:, None]]
+    off = np.concatenate(([0], np.cumsum(size)[:-1]))
+    el = np.linalg.norm(P[flat[1:]] - P[flat[:-1]], axis=1)
+    walk = np.repeat(np.arange(len(size)), size)
+    at = np.arange(len(flat)) - off[walk]
+    o = np.lexsort((at, flat, walk))
+    again = (walk[o][1:] == walk[o][:-1]) & (flat[o][1:] == flat[o][:-1])
+    revisit = size.copy()
+    np.minimum.at(revisit, walk[o][1:][again], at[o][1:][again])
+    taken = np.zeros(len(P), dtype=bool)
     out = []
-    for w in range(W):
-        p = path[w, : steps[w] + 1]
+    for w, (c, e, k, o0, r, ok) in enumerate(zip(cid.tolist(), end.tolist(), size.tolist(), off.tolist(),
+                                                 revisit.tolist(), joined.tolist())):
+        p = path[w, :k]
         if taken[p[0]]:  # an extension accepted earlier already ends at this endpoint
-            out.append(Extension(curve=int(cid[w]), end=int(end[w]), vertices=p[:1], joined=True, length=0.0))
+            out.append(Extension(curve=c, end=e, vertices=p[:1], joined=True, length=0.0))
             continue
-        ok = bool(joined[w])
-        if len(p) > 1:
-            hit_dyn = np.flatnonzero(taken[p[1:]])
-            if len(hit_dyn):
-                p, ok = p[: hit_dyn[0] + 2], True
+        if k > 1:
+            hit = taken[p[1:]]
+            if hit.any():
+                p, ok = p[: int(hit.argmax()) + 2], True
         # a loop back onto its own path (beyond the recent window) makes the path non-simple
-        if len(np.unique(p)) < len(p):
+        if r < len(p):
             ok = False
-        seg = np.linalg.norm(P[p[1:]] - P[p[:-1]], axis=1).sum() if len(p) > 1 else 0.0
+        # the same sum as of the truncated path's own step lengths: the same values in order
+        seg = el[o0:o0 + len(p) - 1].sum() if len(p) > 1 else 0.0
         ok = ok and len(p) > 1
         if ok:
             taken[p] = True
-        out.append(Extension(curve=int(cid[w]), end=int(end[w]), vertices=p, joined=ok, length=float(seg)))
+        out.append(Extension(curve=c, end=e, vertices=p, joined=ok, length=float(seg)))
     return out

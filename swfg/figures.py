@@ -176,6 +176,7 @@ def distance_bars(summary_csv, out, methods, labels=None):
             for xx in xs[np.isnan(vals)]:
                 ax.text(xx, 0, "N.A.", rotation=90, ha="center", va="bottom", fontsize=6)
         ax.set_ylabel(f"{name} (diagonal = 1)")
+        ax.set_ylim(bottom=0)  # distances: every cell N.A. would otherwise centre the axis on 0
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8, ncol=len(methods))
     axes[1].set_xticks(x, models, rotation=45, ha="right")

@@ -138,9 +138,11 @@ def features(topo, curv, labels, p: SWFGParams, stages: dict):
         v, kind = c.vertices, np.full(len(c.vertices) - 1, FEATURE)
         e0, e1 = by_end.get((i, 0)), by_end.get((i, 1))
         if e0 is not None:  # its path runs outwards from v[0]
-            v, kind = np.r_[e0.vertices[::-1][:-1], v], np.r_[np.full(len(e0.vertices) - 1, EXTENSION), kind]
+            v = np.concatenate([e0.vertices[::-1][:-1], v])
+            kind = np.concatenate([np.full(len(e0.vertices) - 1, EXTENSION), kind])
         if e1 is not None:
-            v, kind = np.r_[v, e1.vertices[1:]], np.r_[kind, np.full(len(e1.vertices) - 1, EXTENSION)]
+            v = np.concatenate([v, e1.vertices[1:]])
+            kind = np.concatenate([kind, np.full(len(e1.vertices) - 1, EXTENSION)])
         chains.append(Chain(vertices=v, edge_kind=kind, strength=c.rms_integral))
     stages.update(crest_s=t1 - t0, filter_s=t2 - t1, extension_s=time.perf_counter() - t2)
     stats = {"n_crest_lines": len(lines) + n_invalid, "n_crest_invalid": n_invalid,

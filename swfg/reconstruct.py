@@ -27,6 +27,7 @@ Only the curves' vertex chains are used (not their optional exact ``points``).
 from __future__ import annotations
 
 import ctypes
+import sys
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -129,6 +130,10 @@ def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
     keep = ef[:, 1] >= 0
     keep[np.asarray(cut_edges, dtype=np.int64)] = False
     m = len(topo.F)
+    if "numba" in sys.modules:  # an extraction (VSA loaded it): its union-find, numbered as scipy
+        from .vsa import components  # numbers them (0.65 -> 0.20 ms a call on the vase's proxy)
+
+        return components(m, ef[keep, 0], ef[keep, 1])[1]
     G = sp.coo_matrix((np.ones(int(keep.sum())), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
     return connected_components(G, directed=False)[1].astype(np.int64)
 
@@ -270,7 +275,6 @@ def _pardiso():
     # recursive glob of the environment (1.2 s with MKL's 1.2 GB installed, at import too);
     # the mkl wheel puts it in <prefix>/lib, so point pypardiso there first.
     import os
-    import sys
     from pathlib import Path
 
     if "PYPARDISO_MKL_RT" not in os.environ:

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swfg.extension import _owners_and_arcs, curvature_term, end_tangents, extend_endpoints, neighbour_table
+from swfg.extension import _owners_and_arcs, _resolve, curvature_term, end_tangents, extend_endpoints, neighbour_table
 from shapes import grid, row
 
 
@@ -77,6 +77,47 @@ def test_owners_and_arcs_are_the_chain_by_chain_values(sizes, seed):
             arc[0, v], arc[1, v] = s[k], s[-1] - s[k]
     got_owner, got_arc = _owners_and_arcs(P, chains)
     assert np.array_equal(got_owner, owner) and got_arc.tobytes() == arc.tobytes()
+
+
+def _resolve_walk_by_walk(P, path, steps, joined, cid, end):
+    # each walk on its own, as the extension resolved them before the shared arrays
+    taken, out = np.zeros(len(P), dtype=bool), []
+    for w in range(len(path)):
+        p = path[w, : steps[w] + 1]
+        if taken[p[0]]:
+            out.append((int(cid[w]), int(end[w]), p[:1].tolist(), True, 0.0))
+            continue
+        ok = bool(joined[w])
+        if len(p) > 1:
+            hit = np.flatnonzero(taken[p[1:]])
+            if len(hit):
+                p, ok = p[: hit[0] + 2], True
+        if len(np.unique(p)) < len(p):
+            ok = False
+        seg = np.linalg.norm(P[p[1:]] - P[p[:-1]], axis=1).sum() if len(p) > 1 else 0.0
+        ok = ok and len(p) > 1
+        if ok:
+            taken[p] = True
+        out.append((int(cid[w]), int(end[w]), p.tolist(), ok, float(seg)))
+    return out
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(0, 25), min_size=1, max_size=12), st.integers(0, 2**32 - 1), st.integers(3, 40))
+def test_resolution_is_the_walk_by_walk_one_to_the_bit(steps, seed, n):
+    """The walks resolved with their lengths and revisits computed for all at once, against one
+    walk at a time: the same paths, joins and lengths to the bit (walks that revisit vertices,
+    meet earlier ones, start where an earlier one ended, or have no step)."""
+    rng = np.random.default_rng(seed)
+    P = rng.random((n, 3)) * 10.0 ** rng.integers(-3, 2)
+    steps = np.array(steps, dtype=np.int64)
+    path = np.full((len(steps), 26), -1, dtype=np.int64)
+    for w, k in enumerate(steps):
+        path[w, : k + 1] = rng.integers(0, n, k + 1)
+    joined = rng.random(len(steps)) < 0.7
+    cid, end = rng.integers(0, 5, len(steps)), rng.integers(0, 2, len(steps))
+    got = [(x.curve, x.end, x.vertices.tolist(), x.joined, x.length) for x in _resolve(P, path, steps, joined, cid, end)]
+    assert got == _resolve_walk_by_walk(P, path, steps, joined, cid, end)
 
 
 def test_direction_only_extension_goes_straight_and_joins_a_boundary():

@@ -287,6 +287,31 @@ def test_auto_follows_sharp_ratio():
     assert choose_method(Wireframe(c), threshold=0.25) == "cycles"
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, 1.0))
+def test_cut_regions_are_scipys_components_with_or_without_numba(seed, frac):
+    """The regions of a cut: numba's union-find in an extraction, scipy's components elsewhere
+    (a process that never loads numba); the same labels, numbered alike, and every region a
+    connected piece whose faces meet only across uncut edges."""
+    import sys
+
+    topo = Topology(*box_mesh(3))
+    rng = np.random.default_rng(seed)
+    cut = np.flatnonzero(rng.random(len(topo.edges)) < frac)
+    fast = cut_regions(topo, cut)
+    numba = sys.modules.pop("numba")
+    try:
+        slow = cut_regions(topo, cut)
+    finally:
+        sys.modules["numba"] = numba
+    assert fast.dtype == slow.dtype == np.int64 and np.array_equal(fast, slow)
+    ef = topo.edge_faces
+    inner = ef[:, 1] >= 0
+    uncut = inner.copy()
+    uncut[cut] = False
+    assert (fast[ef[uncut, 0]] == fast[ef[uncut, 1]]).all()  # uncut edges join their faces
+
+
 def test_split_vertices_duplicates_only_along_cuts():
     F = np.array([[0, 1, 2], [1, 3, 2]])
     Fs, owner = split_vertices(F, np.array([0, 1]), 4)
