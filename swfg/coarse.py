@@ -8,6 +8,8 @@ partition over to the mesh (:func:`transfer_labels`) as the warm start of VSA at
 """
 from __future__ import annotations
 
+from contextlib import ExitStack
+
 import numpy as np
 
 #: the coarse mesh is built from coordinates rounded to this fraction of the bounding-box diagonal
@@ -29,7 +31,7 @@ def to_frame(X, frame) -> np.ndarray:
     return np.round((X - lo) / q) * q
 
 
-def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhile=None):
+def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhile=None, decimate=None):
     """``(V, F)`` decimated to at most ``max_faces`` faces by quadric edge collapse
     (fast_simplification), validated; the mesh itself when it is already that small,
     ``max_faces`` is None, or no decimation up to 1.5 × ``max_faces`` is a valid manifold mesh.
@@ -41,7 +43,9 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhil
     stand-in: n = 82, 70, 115). Only this private copy is rounded; the mesh itself is not.
 
     ``meanwhile``: optional ``meanwhile()``, called (once) in this process while the first
-    decimation runs in its child.
+    decimation runs elsewhere. ``decimate``: optional ``decimate(frame, target) -> wait`` (or
+    None: the default) that starts :func:`decimated` of ``(V, F)`` in another process, ``wait()
+    -> (Vs, Fs)``; by default each decimation runs in a forked child of its own.
 
     Returns
     -------
@@ -58,20 +62,20 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhil
     from .process import Forked
 
     frame = grid_frame(V)
-    Vq = to_frame(V, frame)
-    F32 = np.ascontiguousarray(F, dtype=np.int32)
     # a decimation with non-manifold edges (4 of them on the fighter stand-in at agg 7) is
     # retried larger
     for target in (max_faces, int(1.25 * max_faces), int(1.5 * max_faces)):
         if target >= len(F):
             break
-        # in a forked process: fast_simplification keeps its working arrays in static C++
-        # vectors that are never freed (19 MB after a 62k-face mesh, every later peak included)
-        with Forked(_decimate, Vq, F32, target) as child:
+        with ExitStack() as stack:
+            wait = decimate(frame, target) if decimate is not None else None
+            if wait is None:  # in a forked process: fast_simplification keeps its working arrays
+                # in static C++ vectors that are never freed (19 MB after a 62k-face mesh)
+                wait = stack.enter_context(Forked(decimated, V, F, frame, target)).result
             if meanwhile is not None:
                 meanwhile()
                 meanwhile = None
-            Vs, Fs = child.result()
+            Vs, Fs = wait()
         try:
             Vs, Fs, _, topo = validated_topology(np.asarray(Vs, dtype=np.float64), np.asarray(Fs, dtype=np.int64), name)
         except MeshError:
@@ -80,12 +84,14 @@ def coarse_mesh(V, F, max_faces: int | None, name: str = "coarse mesh", meanwhil
     return V, F, None, None
 
 
-def _decimate(Vq, F32, target: int):
-    """fast_simplification's quadric decimation to ``target`` faces; agg=3: a less aggressive
-    collapse schedule than the default 7, at the same speed."""
+def decimated(V, F, frame, target: int):
+    """fast_simplification's quadric decimation of ``(V, F)`` in the grid ``frame``
+    (:func:`to_frame`) to ``target`` faces: ``(Vs, Fs)``. agg=3: a less aggressive collapse
+    schedule than the default 7, at the same speed."""
     import fast_simplification
 
-    return fast_simplification.simplify(Vq, F32, target_count=target, agg=3)
+    return fast_simplification.simplify(to_frame(V, frame), np.ascontiguousarray(F, dtype=np.int32),
+                                        target_count=target, agg=3)
 
 
 def transfer_labels(coarse_topo, labels, topo, frame=None) -> np.ndarray:

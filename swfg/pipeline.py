@@ -34,7 +34,7 @@ from functools import partial
 import numpy as np
 
 from . import search as search_mod
-from .coarse import coarse_mesh, transfer_labels
+from .coarse import coarse_mesh, decimated, transfer_labels
 from .crest import FeatureParams, crest_lines, filter_beta_per_patch, prepare_crossings
 from .curvature import curvature
 from .extension import ExtensionParams, extend_endpoints
@@ -270,14 +270,15 @@ def _for_the_final(topo, proxy_topo, frame) -> list:
             + [partial(flood_layout, topo), partial(nearest_coarse_faces, proxy_topo, topo, frame)])
 
 
-def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1):
+def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1, decimate=None):
     """The patch-count search (:mod:`swfg.search`, Fig. 6) on the search's proxy mesh
     (``curv``: the mesh's curvature or a callable returning it, reused when the mesh is its own
     proxy). With ``workers`` 2 each candidate's merge and objective are computed in a forked
     worker while the next candidate's patches, crest lines, β filter and extensions are computed
     here (:func:`with_features`; the split nearest to equal halves on the stand-ins' proxy meshes:
     the worker's half was 1.2-1.9x the other's with the β filter and extensions on its side; the
-    same candidates and values, :func:`swfg.search.search`'s ``ahead``).
+    same candidates and values, :func:`swfg.search.search`'s ``ahead``). ``decimate``: where the
+    proxy mesh is decimated (:func:`swfg.coarse.coarse_mesh`).
 
     Returns
     -------
@@ -289,7 +290,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     from .process import Worker
 
     s = p.search
-    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_numba)
+    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_numba, decimate=decimate)
     ts = topo if ts is None else ts
     # the features of every proxy candidate need it; computed once (in a child beside the first
     # candidate's partition it saved nothing: three processes then share the two cores)
@@ -316,6 +317,17 @@ def _curvature_with_crossings(topo, kinds):
     return curv
 
 
+def _with_topology(topo, fn, *args):
+    """``fn(topo, *args)``: a job of a two-worker extraction's second process, which has the
+    mesh's topology from its fork."""
+    return fn(topo, *args)
+
+
+def _decimated(topo, frame, target):
+    """The search proxy's decimation (:func:`swfg.coarse.decimated`) of the mesh ``topo``."""
+    return decimated(topo.V, topo.F, frame, target)
+
+
 def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extraction:
     """SWFG on a validated, normalised mesh (the common extractor interface, :mod:`swfg.methods`).
 
@@ -328,7 +340,10 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     workers : 2: the mesh's curvature (and its crest crossings) is computed in a forked process
         on a second core while the patches (or the search on its proxy mesh) are computed, which
         needs no curvature of the mesh; the same result. ``curvature_s`` is then that process's
-        time, spent beside ``vsa_s`` / ``search_s``, and the measured CPU includes it.
+        time, spent beside ``vsa_s`` / ``search_s``, and the measured CPU includes it. With the
+        search, that process first decimates the search's proxy mesh, which the search waits
+        for (a child of its own, forked beside the curvature, made the search 2-4 % slower on
+        four stand-ins: one more fork and exit, and the two sharing the cores).
 
     Returns
     -------
@@ -340,17 +355,33 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     say = say or (lambda msg: None)
     stages = dict.fromkeys(STAGES, 0.0)
     if workers > 1:
-        from .process import Forked
+        from .process import Worker
 
-        with Forked(_curvature_with_crossings, topo, p.features.kinds) as bg:
+        with Worker(_with_topology, topo) as bg:
+            jobs = {}
+
+            def start_curvature():
+                if "curvature" not in jobs:
+                    jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds)
+
+            def decimate(frame, target):  # the proxy's first decimation, then the curvature
+                if "curvature" in jobs:  # a retry at another size: in a child of its own
+                    return None
+                wait = bg.submit(_decimated, frame, target)
+                start_curvature()
+                return wait
+
             def curv():  # waited for once the patches need it
-                if bg.timing is None:  # the first call
-                    bg.result()
+                start_curvature()
+                if "value" not in jobs:
+                    jobs["value"] = jobs["curvature"]()
                     stages["curvature_s"] = bg.timing["wall_s"]
                     say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
-                return bg.result()
+                return jobs["value"]
 
-            return _extract(V, F, p, topo, say, stages, curv, workers)
+            if p.n_patches is not None:
+                start_curvature()
+            return _extract(V, F, p, topo, say, stages, curv, workers, decimate)
     t0 = time.perf_counter()
     curv = curvature(topo)
     stages["curvature_s"] = time.perf_counter() - t0
@@ -358,15 +389,15 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     return _extract(V, F, p, topo, say, stages, curv)
 
 
-def _extract(V, F, p: SWFGParams, topo, say, stages, curv, workers: int = 1) -> Extraction:
+def _extract(V, F, p: SWFGParams, topo, say, stages, curv, workers: int = 1, decimate=None) -> Extraction:
     """:func:`extract` after the curvature is started (``curv``: a Curvature, or a callable
-    returning it)."""
+    returning it; ``decimate``: :func:`search_patches`')."""
     t0 = time.perf_counter()
     if p.n_patches is not None:
         best, curve = candidate(topo, curv, p, p.n_patches), None
         stages.update(best.stages)
     else:
-        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv, workers)
+        chosen, curve, (_, _, proxy_topo, frame) = search_patches(V, F, topo, p, say, curv, workers, decimate)
         # the chosen n (with confirm > 0 larger ones too, while they improve) at full resolution,
         # warm-started from the proxy's partition
         s = p.search

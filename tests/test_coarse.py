@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from swfg.coarse import coarse_mesh, nearest_coarse_faces, transfer_labels
+from swfg.coarse import coarse_mesh, decimated, nearest_coarse_faces, transfer_labels
 
 
 def test_coarse_mesh_is_a_valid_decimation_or_the_mesh_itself():
@@ -28,6 +28,17 @@ def test_coarse_mesh_is_a_valid_decimation_or_the_mesh_itself():
     calls = []  # meanwhile: once, in this process, while the child decimates
     assert np.array_equal(coarse_mesh(V, F, 2000, meanwhile=lambda: calls.append(os.getpid()))[1], Fs)
     assert calls == [os.getpid()]
+    # decimated elsewhere (a two-worker extraction's second process), or in a child when the hook
+    # declines: the same coarse mesh
+    asked = []
+
+    def here(frame_, target):
+        asked.append(target)
+        return lambda: decimated(V, F, frame_, target)
+
+    assert np.array_equal(coarse_mesh(V, F, 2000, decimate=here)[1], Fs) and asked == [2000]
+    assert np.array_equal(coarse_mesh(V, F, 2000, decimate=lambda *a: asked.append(a) or None)[1], Fs)
+    assert len(asked) == 2 and np.array_equal(asked[1][0][0], frame[0])
     same = coarse_mesh(V, F, 50_000, meanwhile=lambda: calls.append(0))
     assert calls == [os.getpid()]  # nothing to decimate
     assert same[0] is V and same[1] is F and same[2] is None and same[3] is None
