@@ -343,7 +343,9 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
         time, spent beside ``vsa_s`` / ``search_s``, and the measured CPU includes it. With the
         search, that process first decimates the search's proxy mesh, which the search waits
         for (a child of its own, forked beside the curvature, made the search 2-4 % slower on
-        four stand-ins: one more fork and exit, and the two sharing the cores).
+        four stand-ins: one more fork and exit, and the two sharing the cores). That process
+        then keeps fast_simplification's never-freed arrays while it computes the curvature:
+        its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB.
 
     Returns
     -------

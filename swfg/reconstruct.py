@@ -133,7 +133,7 @@ def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
     if "numba" in sys.modules:  # an extraction (VSA loaded it): its union-find, numbered as scipy
         from .vsa import components  # numbers them (0.65 -> 0.20 ms a call on the vase's proxy)
 
-        joined = ef[keep]  # its columns as patch_components passes them: one compiled kernel
+        joined = ef[keep]  # its columns as patch_components passes them: the same compiled kernel
         return components(m, joined[:, 0], joined[:, 1])[1]
     G = sp.coo_matrix((np.ones(int(keep.sum())), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
     return connected_components(G, directed=False)[1].astype(np.int64)

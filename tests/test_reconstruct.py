@@ -295,7 +295,14 @@ def test_cut_regions_are_scipys_components_with_or_without_numba(seed, frac):
     connected piece whose faces meet only across uncut edges."""
     import sys
 
-    topo = Topology(*box_mesh(3))
+    V, F = box_mesh(3)  # a closed box beside an open grid: boundary edges, two components
+    g = trimesh.creation.box().subdivide()
+    W = np.asarray(g.vertices)[:, :2]
+    W = np.c_[W, np.zeros(len(W))] + 3.0
+    Fg = np.asarray(g.faces)[np.asarray(g.face_normals)[:, 2] > 0.5]  # its top side: a square with a rim
+    used, Fg = np.unique(Fg, return_inverse=True)
+    topo = Topology(np.r_[V, W[used]], np.r_[F, Fg.reshape(-1, 3) + len(V)])
+    assert (topo.edge_faces[:, 1] < 0).any() and topo.face_components.max() == 1
     rng = np.random.default_rng(seed)
     cut = np.flatnonzero(rng.random(len(topo.edges)) < frac)
     fast = cut_regions(topo, cut)
