@@ -319,9 +319,10 @@ def _resolve(P, path, steps, joined, cid, end) -> list[Extension]:
     walk = np.repeat(np.arange(len(size)), size)
     at = np.arange(len(flat)) - off[walk]
     o = np.lexsort((at, flat, walk))
-    again = (walk[o][1:] == walk[o][:-1]) & (flat[o][1:] == flat[o][:-1])
+    wo, fo, ao = walk[o], flat[o], at[o]
+    again = (wo[1:] == wo[:-1]) & (fo[1:] == fo[:-1])
     revisit = size.copy()
-    np.minimum.at(revisit, walk[o][1:][again], at[o][1:][again])
+    np.minimum.at(revisit, wo[1:][again], ao[1:][again])
     taken = np.zeros(len(P), dtype=bool)
     out = []
     for w, (c, e, k, o0, r, ok) in enumerate(zip(cid.tolist(), end.tolist(), size.tolist(), off.tolist(),

@@ -1,6 +1,8 @@
 """Reconstruction from wireframes (swfg.reconstruct; DESIGN.md §6)."""
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -287,6 +289,18 @@ def test_auto_follows_sharp_ratio():
     assert choose_method(Wireframe(c), threshold=0.25) == "cycles"
 
 
+@lru_cache(maxsize=1)
+def _box_beside_a_square():
+    """A closed box beside an open square (the top side of another box): boundary edges, two
+    components."""
+    V, F = box_mesh(3)
+    g = trimesh.creation.box().subdivide()
+    W = np.c_[np.asarray(g.vertices)[:, :2], np.zeros(len(g.vertices))] + 3.0
+    Fg = np.asarray(g.faces)[np.asarray(g.face_normals)[:, 2] > 0.5]
+    used, Fg = np.unique(Fg, return_inverse=True)
+    return Topology(np.r_[V, W[used]], np.r_[F, Fg.reshape(-1, 3) + len(V)])
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.floats(0.0, 1.0))
 def test_cut_regions_are_scipys_components_with_or_without_numba(seed, frac):
@@ -295,22 +309,18 @@ def test_cut_regions_are_scipys_components_with_or_without_numba(seed, frac):
     connected piece whose faces meet only across uncut edges."""
     import sys
 
-    V, F = box_mesh(3)  # a closed box beside an open grid: boundary edges, two components
-    g = trimesh.creation.box().subdivide()
-    W = np.asarray(g.vertices)[:, :2]
-    W = np.c_[W, np.zeros(len(W))] + 3.0
-    Fg = np.asarray(g.faces)[np.asarray(g.face_normals)[:, 2] > 0.5]  # its top side: a square with a rim
-    used, Fg = np.unique(Fg, return_inverse=True)
-    topo = Topology(np.r_[V, W[used]], np.r_[F, Fg.reshape(-1, 3) + len(V)])
+    import numba  # noqa: F401  (loaded, as in an extraction, then hidden for scipy's path)
+
+    topo = _box_beside_a_square()
     assert (topo.edge_faces[:, 1] < 0).any() and topo.face_components.max() == 1
     rng = np.random.default_rng(seed)
     cut = np.flatnonzero(rng.random(len(topo.edges)) < frac)
     fast = cut_regions(topo, cut)
-    numba = sys.modules.pop("numba")
+    hidden = sys.modules.pop("numba")
     try:
         slow = cut_regions(topo, cut)
     finally:
-        sys.modules["numba"] = numba
+        sys.modules["numba"] = hidden
     assert fast.dtype == slow.dtype == np.int64 and np.array_equal(fast, slow)
     ef = topo.edge_faces
     inner = ef[:, 1] >= 0
