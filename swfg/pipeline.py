@@ -34,7 +34,7 @@ from functools import partial
 import numpy as np
 
 from . import search as search_mod
-from .coarse import coarse_mesh, decimated, transfer_labels
+from .coarse import coarse_mesh, decimated, nearest_coarse_faces, transfer_labels
 from .crest import FeatureParams, crest_lines, filter_beta_per_patch, prepare_crossings
 from .curvature import curvature
 from .extension import ExtensionParams, extend_endpoints
@@ -259,15 +259,14 @@ FINAL_TOPOLOGY = ("face_centroids", "face_normals", "face_areas", "face_neighbor
                   "dihedral", "diagonal")
 
 
-def _for_the_final(topo, proxy_topo, frame) -> list:
-    """Tasks that compute :data:`FINAL_TOPOLOGY`, VSA's flood layout of the mesh and the map that
-    carries the proxy's labels over (:func:`swfg.coarse.nearest_coarse_faces`), for the search to
-    run while it waits for its worker (each a few ms at 30k faces)."""
-    from .coarse import nearest_coarse_faces
+def _for_the_final(topo) -> list:
+    """Tasks that compute :data:`FINAL_TOPOLOGY` and VSA's flood layout of the mesh: what the
+    extraction after the search computes first, for a two-worker extraction to run while it
+    waits for its other processes (each a few ms to ~30 ms at 30k faces; a wait overruns by at
+    most the task under way, :meth:`swfg.process.Worker.meanwhile`)."""
     from .vsa import flood_layout
 
-    return ([partial(getattr, topo, name) for name in FINAL_TOPOLOGY]
-            + [partial(flood_layout, topo), partial(nearest_coarse_faces, proxy_topo, topo, frame)])
+    return [partial(getattr, topo, name) for name in FINAL_TOPOLOGY] + [partial(flood_layout, topo)]
 
 
 def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int = 1, decimate=None):
@@ -298,8 +297,8 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     objective = search_mod.objective(Vs, Fs, ts, s, ratio_threshold=p.ratio_threshold, seed=p.seed)
     ns = search_mod.grid(s, int(ts.face_components.max()) + 1, len(Fs))
     with Worker(_scored, ts, cs, p, objective, ts is topo, fork=workers > 1) as scorer:
-        if ts is not topo:
-            scorer.meanwhile(_for_the_final(topo, ts, frame))
+        if ts is not topo:  # what the decimation's wait left, and the map the proxy's labels take
+            scorer.meanwhile(_for_the_final(topo) + [partial(nearest_coarse_faces, ts, topo, frame)])
         chosen, curve, _ = search_mod.search(lambda n, warm: with_features(ts, cs, p, partition(ts, p, n, warm)),
                                              scorer.submit, s, ns, say, ahead=scorer.forked)
     return chosen, curve, (Vs, Fs, ts, frame)
@@ -309,9 +308,23 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
 # entry point
 
 
-def _curvature_with_crossings(topo, kinds):
+#: a two-worker search gives up on its second process's curvature, and computes it itself, when
+#: that process gets less than this share of a core while waited for (:class:`swfg.process.Starved`)
+STARVED_SHARE = 0.25
+
+
+def _curvature_with_crossings(topo, kinds, lowest: bool = False):
     """The mesh's curvature with every edge's crest crossings (all the features stage reads of
-    it before the patches are known), as a background worker computes it."""
+    it before the patches are known), as a background worker computes it. ``lowest``: at the
+    lowest CPU priority (:func:`swfg.process.lowest_priority`, irreversible: the process's last
+    job): the search's two processes need both cores, and the extraction after it reads the
+    curvature only once its patches are made.
+    At the same priority, the three processes shared the two cores for the search's first
+    ~0.25 s, and its scorer's first two jobs waited ~25 ms each for a core."""
+    if lowest:
+        from .process import lowest_priority
+
+        lowest_priority()
     curv = curvature(topo)
     prepare_crossings(topo, curv, kinds)
     return curv
@@ -345,7 +358,12 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
         for (a child of its own, forked beside the curvature, made the search 2-4 % slower on
         four stand-ins: one more fork and exit, and the two sharing the cores). That process
         then keeps fast_simplification's never-freed arrays while it computes the curvature:
-        its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB.
+        its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB. With the
+        search it computes the curvature at the lowest CPU priority (the search's two processes
+        come first; :func:`_curvature_with_crossings`), and when it gets no CPU while it is
+        waited for (other processes have the cores), this process computes the curvature itself.
+        While the decimation runs, this process computes the mesh topology the extraction after
+        the search reads (:func:`_for_the_final`).
 
     Returns
     -------
@@ -357,14 +375,15 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     say = say or (lambda msg: None)
     stages = dict.fromkeys(STAGES, 0.0)
     if workers > 1:
-        from .process import Worker
+        from .process import Starved, Worker
 
         with Worker(_with_topology, topo) as bg:
             jobs = {}
 
             def start_curvature():
                 if "curvature" not in jobs:
-                    jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds)
+                    jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds,
+                                                  p.n_patches is None)
 
             def decimate(frame, target):  # the proxy's first decimation, then the curvature
                 if "curvature" in jobs:  # a retry at another size: in a child of its own
@@ -376,13 +395,22 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
             def curv():  # waited for once the patches need it
                 start_curvature()
                 if "value" not in jobs:
-                    jobs["value"] = jobs["curvature"]()
-                    stages["curvature_s"] = bg.timing["wall_s"]
-                    say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
+                    try:
+                        jobs["value"] = jobs["curvature"](starved=STARVED_SHARE if p.n_patches is None else None)
+                        stages["curvature_s"] = bg.timing["wall_s"]
+                        say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
+                    except Starved as exc:  # other processes have the cores: computed here after all
+                        bg.close()
+                        t0 = time.perf_counter()
+                        jobs["value"] = _curvature_with_crossings(topo, p.features.kinds)
+                        stages["curvature_s"] = time.perf_counter() - t0
+                        say(f"curvature: {len(V)} vertices, {stages['curvature_s']:.2f} s ({exc})")
                 return jobs["value"]
 
             if p.n_patches is not None:
                 start_curvature()
+            else:  # while the search's decimation runs: in the search's waits for its scorer they
+                bg.meanwhile(_for_the_final(topo))  # overran them (latch, roller 11-15 % slower)
             return _extract(V, F, p, topo, say, stages, curv, workers, decimate)
     t0 = time.perf_counter()
     curv = curvature(topo)

@@ -29,6 +29,11 @@ class TimedOut(Exception):
     """The child ran past its timeout; its group is dead."""
 
 
+class Starved(Exception):
+    """A :class:`Worker`'s child, waited for, got almost no CPU (other processes took the cores
+    from a child at :func:`lowest_priority`); it is still running."""
+
+
 def die_with(parent: int) -> None:
     """SIGKILL this process when ``parent`` dies (Linux; best effort elsewhere), and exit now if
     it is gone already (it died before the request took effect)."""
@@ -38,6 +43,29 @@ def die_with(parent: int) -> None:
         pass
     if os.getppid() != parent:
         os._exit(1)
+
+
+def lowest_priority() -> None:
+    """Let this process run only on a core that nothing else wants: SCHED_IDLE (Linux), else
+    nice 19. Irreversible for an unprivileged process (a return to SCHED_OTHER needs an
+    RLIMIT_NICE of 20), so only for work that comes last in a process's life."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (AttributeError, OSError):
+        try:
+            os.nice(19)
+        except OSError:
+            pass
+
+
+def cpu_seconds(pid: int) -> float | None:
+    """CPU time (user + system) process ``pid`` has used so far (Linux ``/proc``), None when unknown."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            f = fh.read().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def alive(pid: int) -> bool:
@@ -114,6 +142,12 @@ def _kill_group(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
+#: the window over which a waited-for child's CPU share is judged (/proc counts in 10 ms ticks)
+STARVED_WINDOW = 0.2
+#: the longest :meth:`Worker.close` waits for its killed child to exit
+EXIT_WAIT = 0.1
+
+
 class Worker:
     """``fn(*args, *job)`` for each ``job`` submitted, computed in order in one forked child
     process while the caller goes on with other work (on a second core: the objective of one
@@ -165,7 +199,9 @@ class Worker:
 
     def submit(self, *job):
         """Start ``fn(*args, *job)``; returns ``wait()``, which returns its value (waiting for the
-        child) or raises its exception."""
+        child) or raises its exception. ``wait(starved=s)`` raises :class:`Starved` instead
+        when the child, waited for, gets less than ``s`` of a core over :data:`STARVED_WINDOW`
+        (the job is then still pending; never where the CPU time is unknown)."""
         if not self.forked:
             return partial(self._in_place, job)
         if self._proc is None:
@@ -187,13 +223,15 @@ class Worker:
         finally:
             self.timing = {"wall_s": time.perf_counter() - w0, "cpu_s": time.process_time() - c0}
 
-    def _result(self, k):
+    def _result(self, k, starved: float | None = None):
         while k not in self._early:  # the results come in the order the jobs were sent
             while self._idle and not self._results.poll():
                 try:
                     self._idle.pop()()
                 except Exception:  # optional work: whoever needs its result meets the error there
                     pass
+            if starved is not None:
+                self._fed(starved)
             try:
                 self._early[self._got] = self._results.recv()
             except EOFError:
@@ -205,13 +243,25 @@ class Worker:
             raise value
         return value
 
+    def _fed(self, share: float) -> None:
+        """Wait until a result is there, or raise :class:`Starved` when the child gets less than
+        ``share`` of a core over a window of :data:`STARVED_WINDOW`."""
+        t, c = time.perf_counter(), cpu_seconds(self._proc.pid)
+        while c is not None and not self._results.poll(STARVED_WINDOW):
+            t2, c2 = time.perf_counter(), cpu_seconds(self._proc.pid)
+            if c2 is not None and c2 - c < share * (t2 - t):
+                raise Starved(f"{self.name} got {c2 - c:.2f} s of CPU in {t2 - t:.2f} s")
+            t, c = t2, c2
+
     def close(self) -> None:
-        """Kill the child (idempotent)."""
-        if self._proc is None:
+        """Kill the child (idempotent). Its exit is waited for at most :data:`EXIT_WAIT`: a child
+        at :func:`lowest_priority` needs a core to exit, and on a busy machine may wait seconds for
+        one (it then exits when it gets one, and is reaped later)."""
+        if self._proc is None or self._jobs.closed:
             return
         if self._proc.is_alive():
             self._proc.kill()
-        self._proc.join()
+        self._proc.join(EXIT_WAIT)
         self._jobs.close()
         self._results.close()
 

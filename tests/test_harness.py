@@ -327,6 +327,39 @@ def test_worker_runs_its_idle_tasks_while_waiting():
         assert w.submit(2)() == 4 and len(ran) == 2
 
 
+def _busy_square(x):
+    t = time.process_time()
+    while time.process_time() - t < 0.6:
+        pass
+    return x * x
+
+
+def test_worker_wait_gives_up_on_a_starved_child_only():
+    """``wait(starved=s)`` raises Starved for a child that, waited for, uses (almost) no CPU,
+    leaving its job pending; a child using a whole core is waited for to the end."""
+    with process.Worker(_slow_square) as w:  # sleeps 0.3 s: no CPU
+        wait = w.submit(3)
+        t0 = time.perf_counter()
+        with pytest.raises(process.Starved, match="of CPU in"):
+            wait(starved=0.25)
+        assert time.perf_counter() - t0 < 0.29  # one window (0.2 s), not the whole job
+        assert wait() == 9  # still pending, and delivered
+    with process.Worker(_busy_square) as w:
+        assert w.submit(4)(starved=0.25) == 16 and w.timing["cpu_s"] >= 0.6
+
+
+def _policy():
+    process.lowest_priority()
+    return os.sched_getscheduler(0), os.getpriority(os.PRIO_PROCESS, 0)
+
+
+@pytest.mark.skipif(not hasattr(os, "SCHED_IDLE"), reason="SCHED_IDLE is Linux's")
+def test_lowest_priority_is_sched_idle():
+    with process.Forked(_policy) as bg:  # irreversible: in a child
+        assert bg.result()[0] == os.SCHED_IDLE
+    assert os.sched_getscheduler(0) != os.SCHED_IDLE
+
+
 def test_worker_that_died_is_reported_and_never_written_to():
     """A job for a dead child raises "died" at its wait, and submitting it does not write to the
     dead pipe, which with SIGPIPE at its default (as after gmsh.initialize) would end this

@@ -17,7 +17,7 @@ from swfg.io import dumps_json, read_patches
 from swfg.merge import invariant_violations
 from swfg.mesh import Topology, normalize, validate
 from swfg.params import from_dict, to_dict
-from swfg.pipeline import SWFGParams
+from swfg.pipeline import SWFGParams, _curvature_with_crossings
 
 SWFG = "swfg.pipeline:extract"
 
@@ -248,6 +248,37 @@ def test_curvature_alongside_gives_the_same_result(meshes, params):
     da.pop("timing")
     t2 = db.pop("timing")
     assert t2["measured"]["peak_rss_children_mb"] > 0 and t2["stages"]["curvature_s"] > 0
+    assert dumps_json(da) == dumps_json(db) and np.array_equal(one.labels, two.labels)
+
+
+def _sleeping_curvature(topo, kinds, lowest=False):
+    """The curvature job whose second-process run (``lowest``) sleeps first (module level: a job
+    goes to that process pickled by name)."""
+    import time
+
+    if lowest:
+        time.sleep(60)
+    return _curvature_with_crossings(topo, kinds)
+
+
+def test_a_starved_curvature_is_computed_here(meshes, monkeypatch):
+    """With the search, the second process computes the mesh's curvature at the lowest priority;
+    when it gets no CPU while it is waited for (here: it sleeps), this process computes the
+    curvature itself, and the result is the one-worker result."""
+    import time
+
+    from swfg import pipeline
+
+    monkeypatch.setattr(pipeline, "_curvature_with_crossings", _sleeping_curvature)
+    V, F = meshes("l_block")
+    params = {"search": {"n0": 4, "step": 6, "n_max": 16, "proxy_faces": 2000}}
+    one = methods.run(SWFG, V, F, params, method="swfg")
+    said, t0 = [], time.perf_counter()
+    two = methods.run(SWFG, V, F, params, method="swfg", workers=2, say=said.append)
+    assert time.perf_counter() - t0 < 30
+    assert any(m.startswith("curvature: ") and "of CPU in" in m for m in said)
+    da, db = (wfm.to_dict(e.wireframe) for e in (one, two))
+    da.pop("timing"), db.pop("timing")
     assert dumps_json(da) == dumps_json(db) and np.array_equal(one.labels, two.labels)
 
 
