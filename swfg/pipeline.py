@@ -320,11 +320,15 @@ def _curvature_with_crossings(topo, kinds, lowest: bool = False):
     job): the search's two processes need both cores, and the extraction after it reads the
     curvature only once its patches are made.
     At the same priority, the three processes shared the two cores for the search's first
-    ~0.25 s, and its scorer's first two jobs waited ~25 ms each for a core."""
+    ~0.25 s, and its scorer's first two jobs waited ~25 ms each for a core. Not when other
+    work takes every core (:func:`swfg.process.cores_taken`): the curvature would get no CPU,
+    and the search would compute it again after its wait (vase with two CPU-bound processes
+    on this 2-core machine: 1.6-2.3 s at the same priority, 2.1-2.6 s so)."""
     if lowest:
-        from .process import lowest_priority
+        from .process import cores_taken, lowest_priority
 
-        lowest_priority()
+        if not cores_taken(2):  # this process and the search's; else other work would starve it
+            lowest_priority()
     curv = curvature(topo)
     prepare_crossings(topo, curv, kinds)
     return curv

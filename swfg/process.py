@@ -58,6 +58,18 @@ def lowest_priority() -> None:
             pass
 
 
+def cores_taken(ours: int) -> bool:
+    """Other work wants every core right now: the machine's runnable tasks (Linux
+    ``/proc/loadavg``, a snapshot) less ``ours``, the caller's own computing processes, are at
+    least its core count. False when unknown."""
+    try:
+        with open("/proc/loadavg") as fh:
+            running = int(fh.read().split()[3].split("/")[0])
+    except (OSError, ValueError, IndexError):
+        return False
+    return running - ours >= (os.cpu_count() or 1)
+
+
 def cpu_seconds(pid: int) -> float | None:
     """CPU time (user + system) process ``pid`` has used so far (Linux ``/proc``), None when unknown."""
     try:
@@ -143,7 +155,7 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 
 #: the window over which a waited-for child's CPU share is judged (/proc counts in 10 ms ticks)
-STARVED_WINDOW = 0.2
+STARVED_WINDOW = 0.1
 #: the longest :meth:`Worker.close` waits for its killed child to exit
 EXIT_WAIT = 0.1
 

@@ -342,10 +342,22 @@ def test_worker_wait_gives_up_on_a_starved_child_only():
         t0 = time.perf_counter()
         with pytest.raises(process.Starved, match="of CPU in"):
             wait(starved=0.25)
-        assert time.perf_counter() - t0 < 0.29  # one window (0.2 s), not the whole job
+        assert time.perf_counter() - t0 < 2 * process.STARVED_WINDOW < 0.3  # a window, not the whole job
         assert wait() == 9  # still pending, and delivered
     with process.Worker(_busy_square) as w:
         assert w.submit(4)(starved=0.25) == 16 and w.timing["cpu_s"] >= 0.6
+
+
+@pytest.mark.skipif(not Path("/proc/loadavg").exists(), reason="reads Linux's /proc/loadavg")
+def test_cores_taken_sees_busy_processes():
+    from contextlib import ExitStack
+
+    with ExitStack() as stack:
+        for _ in range(os.cpu_count() or 1):  # spinning: always runnable
+            stack.enter_context(process.Forked(_spin, 0))
+        time.sleep(0.1)
+        assert process.cores_taken(0)
+        assert not process.cores_taken(10 ** 6)
 
 
 def _policy():
