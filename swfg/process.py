@@ -228,7 +228,7 @@ class Worker:
                 pass
         return partial(self._result, k)
 
-    def _in_place(self, job):
+    def _in_place(self, job, starved=None):  # nothing to starve: computed here, now
         w0, c0 = time.perf_counter(), time.process_time()
         try:
             return self._fn(*self._args, *job)

@@ -346,6 +346,8 @@ def test_worker_wait_gives_up_on_a_starved_child_only():
         assert wait() == 9  # still pending, and delivered
     with process.Worker(_busy_square) as w:
         assert w.submit(4)(starved=0.25) == 16 and w.timing["cpu_s"] >= 0.6
+    with process.Worker(_square, fork=False) as w:  # in place (a daemonic process): computed
+        assert w.submit(5)(starved=0.25) == 25
 
 
 @pytest.mark.skipif(not Path("/proc/loadavg").exists(), reason="reads Linux's /proc/loadavg")

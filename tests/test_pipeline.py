@@ -251,6 +251,28 @@ def test_curvature_alongside_gives_the_same_result(meshes, params):
     assert dumps_json(da) == dumps_json(db) and np.array_equal(one.labels, two.labels)
 
 
+def _two_workers(V, F, params):
+    e = methods.run(SWFG, V, F, params, method="swfg", workers=2)
+    d = wfm.to_dict(e.wireframe)
+    d.pop("timing")
+    return dumps_json(d), e.labels
+
+
+def test_two_workers_inside_a_daemonic_process(meshes):
+    """In a multiprocessing.Pool worker, which may not fork, workers=2 computes everything in
+    place: the one-worker result."""
+    import multiprocessing
+
+    V, F = meshes("l_block")
+    params = {"search": {"n0": 4, "step": 6, "n_max": 16, "proxy_faces": 2000}}
+    one = methods.run(SWFG, V, F, params, method="swfg")
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        wire, labels = pool.apply(_two_workers, (V, F, params))
+    d = wfm.to_dict(one.wireframe)
+    d.pop("timing")
+    assert wire == dumps_json(d) and np.array_equal(labels, one.labels)
+
+
 def _sleeping_curvature(topo, kinds, lowest=False):
     """The curvature job whose second-process run (``lowest``) sleeps first (module level: a job
     goes to that process pickled by name)."""
