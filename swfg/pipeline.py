@@ -315,15 +315,16 @@ STARVED_SHARE = 0.25
 
 def _curvature_with_crossings(topo, kinds, lowest: bool = False):
     """The mesh's curvature with every edge's crest crossings (all the features stage reads of
-    it before the patches are known), as a background worker computes it. ``lowest``: at the
-    lowest CPU priority (:func:`swfg.process.lowest_priority`, irreversible: the process's last
-    job): the search's two processes need both cores, and the extraction after it reads the
-    curvature only once its patches are made.
-    At the same priority, the three processes shared the two cores for the search's first
-    ~0.25 s, and its scorer's first two jobs waited ~25 ms each for a core. Not when other
-    work takes every core (:func:`swfg.process.cores_taken`): the curvature would get no CPU,
-    and the search would compute it again after its wait (vase with two CPU-bound processes
-    on this 2-core machine: 1.6-2.3 s at the same priority, 2.1-2.6 s so)."""
+    it before the patches are known), as a background worker computes it.
+
+    ``lowest``: at the lowest CPU priority (:func:`swfg.process.lowest_priority`, irreversible,
+    so only as the process's last job), beside a search: its two processes need both cores, and
+    the extraction after it reads the curvature only once its patches are made. At the same
+    priority the three processes shared the two cores for the search's first ~0.25 s, and its
+    scorer's first two jobs waited ~25 ms each for a core. Not when other work takes every core
+    (:func:`swfg.process.cores_taken`): the curvature would get no CPU, and the search would
+    compute it again after its wait (vase beside two CPU-bound processes on this 2-core
+    machine: 1.6-2.3 s at the same priority, 2.1-2.6 s at the lowest)."""
     if lowest:
         from .process import cores_taken, lowest_priority
 
