@@ -308,9 +308,10 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
 # entry point
 
 
-#: a two-worker search gives up on its second process's curvature, and computes it itself, when
-#: that process gets less than this share of a core while waited for (:class:`swfg.process.Starved`)
-STARVED_SHARE = 0.25
+#: a two-worker search gives up on its second process's curvature at the lowest priority, and
+#: computes it itself, when that process gets less than this share of a core while waited for
+#: (:class:`swfg.process.Starved`; a SCHED_IDLE process on cores others keep busy gets ~0)
+STARVED_SHARE = 0.1
 
 
 def _curvature_with_crossings(topo, kinds, lowest: bool = False):
@@ -318,18 +319,11 @@ def _curvature_with_crossings(topo, kinds, lowest: bool = False):
     it before the patches are known), as a background worker computes it.
 
     ``lowest``: at the lowest CPU priority (:func:`swfg.process.lowest_priority`, irreversible,
-    so only as the process's last job), beside a search: its two processes need both cores, and
-    the extraction after it reads the curvature only once its patches are made. At the same
-    priority the three processes shared the two cores for the search's first ~0.25 s, and its
-    scorer's first two jobs waited ~25 ms each for a core. Not when other work takes every core
-    (:func:`swfg.process.cores_taken`): the curvature would get no CPU, and the search would
-    compute it again after its wait (vase beside two CPU-bound processes on this 2-core
-    machine: 1.6-2.3 s at the same priority, 2.1-2.6 s at the lowest)."""
+    so only as a second process's last job)."""
     if lowest:
-        from .process import cores_taken, lowest_priority
+        from .process import lowest_priority
 
-        if not cores_taken(2):  # this process and the search's; else other work would starve it
-            lowest_priority()
+        lowest_priority()
     curv = curvature(topo)
     prepare_crossings(topo, curv, kinds)
     return curv
@@ -364,9 +358,10 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
         four stand-ins: one more fork and exit, and the two sharing the cores). That process
         then keeps fast_simplification's never-freed arrays while it computes the curvature:
         its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB. With the
-        search it computes the curvature at the lowest CPU priority (the search's two processes
-        come first; :func:`_curvature_with_crossings`), and when it gets no CPU while it is
-        waited for (other processes have the cores), this process computes the curvature itself.
+        search it computes the curvature at the lowest CPU priority, unless other work takes
+        every core (:func:`swfg.process.cores_taken`): the search's two processes come first.
+        When it then gets no CPU while it is waited for, this process computes the curvature
+        itself.
         While the decimation runs, this process computes the mesh topology the extraction after
         the search reads (:func:`_for_the_final`).
 
@@ -380,15 +375,23 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
     say = say or (lambda msg: None)
     stages = dict.fromkeys(STAGES, 0.0)
     if workers > 1:
-        from .process import Starved, Worker
+        from .process import Starved, Worker, cores_taken
 
         with Worker(_with_topology, topo) as bg:
             jobs = {}
 
             def start_curvature():
                 if "curvature" not in jobs:
-                    jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds,
-                                                  p.n_patches is None)
+                    # beside a search, at the lowest priority: the search's two processes need both
+                    # cores, and the extraction after it reads the curvature only once its patches
+                    # are made (at the same priority the three processes shared the cores for the
+                    # search's first ~0.25 s: its scorer's first two jobs waited ~25 ms each). Not
+                    # when other work takes every core: the curvature would get no CPU, and this
+                    # process would compute it again after its wait (vase beside two CPU-bound
+                    # processes on this 2-core machine: 1.6-2.3 s at the same priority, 2.1-2.6 s
+                    # at the lowest). Not in place (a daemonic process): that is this process
+                    jobs["lowest"] = p.n_patches is None and bg.forked and not cores_taken(2)
+                    jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds, jobs["lowest"])
 
             def decimate(frame, target):  # the proxy's first decimation, then the curvature
                 if "curvature" in jobs:  # a retry at another size: in a child of its own
@@ -401,7 +404,7 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
                 start_curvature()
                 if "value" not in jobs:
                     try:
-                        jobs["value"] = jobs["curvature"](starved=STARVED_SHARE if p.n_patches is None else None)
+                        jobs["value"] = jobs["curvature"](starved=STARVED_SHARE if jobs["lowest"] else None)
                         stages["curvature_s"] = bg.timing["wall_s"]
                         say(f"curvature (alongside): {len(V)} vertices, {stages['curvature_s']:.2f} s")
                     except Starved as exc:  # other processes have the cores: computed here after all

@@ -30,8 +30,9 @@ class TimedOut(Exception):
 
 
 class Starved(Exception):
-    """A :class:`Worker`'s child, waited for, got almost no CPU (other processes took the cores
-    from a child at :func:`lowest_priority`); it is still running."""
+    """A :class:`Worker`'s child, waited for, got almost no CPU (``wait(starved=)``): other
+    processes have the cores of a child at :func:`lowest_priority`, or it sleeps or is blocked.
+    It is still running."""
 
 
 def die_with(parent: int) -> None:
@@ -61,13 +62,18 @@ def lowest_priority() -> None:
 def cores_taken(ours: int) -> bool:
     """Other work wants every core right now: the machine's runnable tasks (Linux
     ``/proc/loadavg``, a snapshot) less ``ours``, the caller's own computing processes, are at
-    least its core count. False when unknown."""
+    least the cores this process may run on (its affinity; a cgroup's CPU quota is not seen).
+    False when unknown."""
     try:
         with open("/proc/loadavg") as fh:
             running = int(fh.read().split()[3].split("/")[0])
     except (OSError, ValueError, IndexError):
         return False
-    return running - ours >= (os.cpu_count() or 1)
+    try:
+        cores = len(os.sched_getaffinity(0))  # the cores this process may use
+    except (AttributeError, OSError):
+        cores = os.cpu_count() or 1
+    return running - ours >= cores
 
 
 def cpu_seconds(pid: int) -> float | None:
@@ -155,7 +161,7 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 
 #: the window over which a waited-for child's CPU share is judged (/proc counts in 10 ms ticks)
-STARVED_WINDOW = 0.1
+STARVED_WINDOW = 0.2
 #: the longest :meth:`Worker.close` waits for its killed child to exit
 EXIT_WAIT = 0.1
 

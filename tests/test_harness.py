@@ -327,6 +327,11 @@ def test_worker_runs_its_idle_tasks_while_waiting():
         assert w.submit(2)() == 4 and len(ran) == 2
 
 
+def _sleepy_square(x):
+    time.sleep(1.0)
+    return x * x
+
+
 def _busy_square(x):
     t = time.process_time()
     while time.process_time() - t < 0.6:
@@ -337,17 +342,17 @@ def _busy_square(x):
 def test_worker_wait_gives_up_on_a_starved_child_only():
     """``wait(starved=s)`` raises Starved for a child that, waited for, uses (almost) no CPU,
     leaving its job pending; a child using a whole core is waited for to the end."""
-    with process.Worker(_slow_square) as w:  # sleeps 0.3 s: no CPU
+    with process.Worker(_sleepy_square) as w:  # sleeps 1 s: no CPU
         wait = w.submit(3)
         t0 = time.perf_counter()
         with pytest.raises(process.Starved, match="of CPU in"):
-            wait(starved=0.25)
-        assert time.perf_counter() - t0 < 2 * process.STARVED_WINDOW < 0.3  # a window, not the whole job
+            wait(starved=0.1)
+        assert time.perf_counter() - t0 < 2 * process.STARVED_WINDOW < 1  # a window, not the whole job
         assert wait() == 9  # still pending, and delivered
     with process.Worker(_busy_square) as w:
-        assert w.submit(4)(starved=0.25) == 16 and w.timing["cpu_s"] >= 0.6
+        assert w.submit(4)(starved=0.1) == 16 and w.timing["cpu_s"] >= 0.6
     with process.Worker(_square, fork=False) as w:  # in place (a daemonic process): computed
-        assert w.submit(5)(starved=0.25) == 25
+        assert w.submit(5)(starved=0.1) == 25
 
 
 @pytest.mark.skipif(not Path("/proc/loadavg").exists(), reason="reads Linux's /proc/loadavg")

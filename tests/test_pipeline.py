@@ -252,22 +252,27 @@ def test_curvature_alongside_gives_the_same_result(meshes, params):
 
 
 def _two_workers(V, F, params):
+    import os
+
     e = methods.run(SWFG, V, F, params, method="swfg", workers=2)
     d = wfm.to_dict(e.wireframe)
     d.pop("timing")
-    return dumps_json(d), e.labels
+    return dumps_json(d), e.labels, getattr(os, "sched_getscheduler", lambda pid: None)(0)
 
 
 def test_two_workers_inside_a_daemonic_process(meshes):
     """In a multiprocessing.Pool worker, which may not fork, workers=2 computes everything in
-    place: the one-worker result."""
+    place: the one-worker result, and the Pool worker keeps its priority (the curvature's
+    lowest priority is for a second process only: irreversible)."""
     import multiprocessing
+    import os
 
     V, F = meshes("l_block")
     params = {"search": {"n0": 4, "step": 6, "n_max": 16, "proxy_faces": 2000}}
     one = methods.run(SWFG, V, F, params, method="swfg")
     with multiprocessing.get_context("fork").Pool(1) as pool:
-        wire, labels = pool.apply(_two_workers, (V, F, params))
+        wire, labels, policy = pool.apply(_two_workers, (V, F, params))
+    assert policy is None or policy == os.sched_getscheduler(0)
     d = wfm.to_dict(one.wireframe)
     d.pop("timing")
     assert wire == dumps_json(d) and np.array_equal(labels, one.labels)
@@ -289,9 +294,10 @@ def test_a_starved_curvature_is_computed_here(meshes, monkeypatch):
     curvature itself, and the result is the one-worker result."""
     import time
 
-    from swfg import pipeline
+    from swfg import pipeline, process
 
     monkeypatch.setattr(pipeline, "_curvature_with_crossings", _sleeping_curvature)
+    monkeypatch.setattr(process, "cores_taken", lambda ours: False)  # a busy CI machine: lowest anyway
     V, F = meshes("l_block")
     params = {"search": {"n0": 4, "step": 6, "n_max": 16, "proxy_faces": 2000}}
     one = methods.run(SWFG, V, F, params, method="swfg")
