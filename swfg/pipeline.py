@@ -357,13 +357,12 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
         for (a child of its own, forked beside the curvature, made the search 2-4 % slower on
         four stand-ins: one more fork and exit, and the two sharing the cores). That process
         then keeps fast_simplification's never-freed arrays while it computes the curvature:
-        its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB. With the
-        search it computes the curvature at the lowest CPU priority, unless other work takes
-        every core (:func:`swfg.process.cores_taken`): the search's two processes come first.
-        When it then gets no CPU while it is waited for, this process computes the curvature
-        itself.
-        While the decimation runs, this process computes the mesh topology the extraction after
-        the search reads (:func:`_for_the_final`).
+        its peak (VmHWM) on the latch stand-in, 61k faces, 109-111 -> 127-128 MB. Beside a
+        search on a proxy it computes the curvature at the lowest CPU priority, unless other
+        work takes every core (:func:`swfg.process.cores_taken`): the search's two processes
+        come first. When it then gets no CPU while it is waited for, this process computes the
+        curvature itself. While the decimation runs, this process computes the mesh topology
+        the extraction after the search reads (:func:`_for_the_final`).
 
     Returns
     -------
@@ -380,24 +379,25 @@ def extract(V, F, params: SWFGParams, topo, say=None, workers: int = 1) -> Extra
         with Worker(_with_topology, topo) as bg:
             jobs = {}
 
-            def start_curvature():
+            def start_curvature(beside_search=False):
                 if "curvature" not in jobs:
-                    # beside a search, at the lowest priority: the search's two processes need both
-                    # cores, and the extraction after it reads the curvature only once its patches
-                    # are made (at the same priority the three processes shared the cores for the
-                    # search's first ~0.25 s: its scorer's first two jobs waited ~25 ms each). Not
-                    # when other work takes every core: the curvature would get no CPU, and this
-                    # process would compute it again after its wait (vase beside two CPU-bound
-                    # processes on this 2-core machine: 1.6-2.3 s at the same priority, 2.1-2.6 s
-                    # at the lowest). Not in place (a daemonic process): that is this process
-                    jobs["lowest"] = p.n_patches is None and bg.forked and not cores_taken(2)
+                    # beside a search on its proxy, at the lowest priority: the search's two
+                    # processes need both cores, and the extraction after it reads the curvature
+                    # only once its patches are made (at the same priority the three processes
+                    # shared the cores for the search's first ~0.25 s: its scorer's first two jobs
+                    # waited ~25 ms each). Not when other work takes every core: the curvature
+                    # would get no CPU, and this process would compute it again after its wait
+                    # (vase beside two CPU-bound processes on this 2-core machine: 1.6-2.3 s at
+                    # the same priority, 2.1-2.6 s at the lowest). Not in place (a daemonic
+                    # process): that is this process
+                    jobs["lowest"] = beside_search and bg.forked and not cores_taken(2)
                     jobs["curvature"] = bg.submit(_curvature_with_crossings, p.features.kinds, jobs["lowest"])
 
             def decimate(frame, target):  # the proxy's first decimation, then the curvature
                 if "curvature" in jobs:  # a retry at another size: in a child of its own
                     return None
                 wait = bg.submit(_decimated, frame, target)
-                start_curvature()
+                start_curvature(beside_search=True)
                 return wait
 
             def curv():  # waited for once the patches need it
