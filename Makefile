@@ -20,22 +20,32 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m compileall -q -j 0 $$($(BIN)/python -c "import sysconfig as s; print(*sorted({s.get_path('purelib'), s.get_path('platlib')}))") swfg baselines >/dev/null || true
 	touch $@
 
-reproduce: $(STAMP)
+# The numba kernels compiled ahead of time into swfg/_kernels*.so (swfg/jit.py): an extraction
+# then never loads numba (~130 MB and ~0.5 s a process). Rebuilt when a kernel module changes.
+# It needs a C compiler (Debian's gcc, installed when missing); should the build fail all the
+# same, numba compiles the kernels when they are first used, as without it.
+KERNELS := $(VENV)/.kernels
+$(KERNELS): $(STAMP) swfg/jit.py $(shell grep -l "^from .jit import njit" swfg/*.py)
+	command -v cc >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc; } || true
+	$(BIN)/python -m swfg.jit || echo "warning: the kernels were not compiled ahead of time; numba compiles them when first used"
+	touch $@
+
+reproduce: $(KERNELS)
 	$(BIN)/snakemake --cores $(CORES) --profile workflow/profiles/default
 	$(BIN)/snakemake --cores 1 --profile workflow/profiles/default --report results/report.html
 
 # The ablation of SWFG's steps (issue #16; config `ablation:`), with its own report page. Not in
 # `make reproduce` unless `ablation: {enabled: true}`: it runs SWFG seven more times per model.
-ablation: $(STAMP)
+ablation: $(KERNELS)
 	$(BIN)/snakemake --cores $(CORES) --profile workflow/profiles/default ablation
 	$(BIN)/snakemake --cores 1 --profile workflow/profiles/default --report results/report_ablation.html ablation
 
 # pytest exits 5 when it collects nothing; that must fail CI, and it does (any non-zero fails make).
-test: $(STAMP)
+test: $(KERNELS)
 	$(BIN)/python -m pytest -q
 
 # The headless-browser check of `swfg view` pages (Debian's chromium; installed when missing).
-test-browser: $(STAMP)
+test-browser: $(KERNELS)
 	command -v chromium >/dev/null || { apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y chromium; }
 	command -v chromium >/dev/null
 	$(BIN)/python -m pytest -q -m browser tests/test_view.py
@@ -43,7 +53,7 @@ test-browser: $(STAMP)
 # A real SLURM run: Debian's slurm + munge (installed when missing), a one-node cluster on this
 # machine (tests/slurm/start.sh, idempotent), the executor plugin, then tests/test_slurm.py only.
 SLURM_STAMP := $(VENV)/.slurm-installed
-$(SLURM_STAMP): $(STAMP)
+$(SLURM_STAMP): $(KERNELS)
 	$(BIN)/pip install --quiet -e ".[test,slurm]"
 	touch $@
 
@@ -53,11 +63,11 @@ test-slurm: $(SLURM_STAMP)
 	bash tests/slurm/start.sh
 	SWFG_REQUIRE_SLURM=1 $(BIN)/python -m pytest -q -m slurm tests/test_slurm.py
 
-bench: $(STAMP)
+bench: $(KERNELS)
 	$(BIN)/python -m bench.run $(TOPICS)
 
 # VSA beside CGAL's (Debian's header-only CGAL; the driver is compiled by the benchmark itself)
-bench-cgal: $(STAMP)
+bench-cgal: $(KERNELS)
 	command -v g++ >/dev/null && test -f /usr/include/CGAL/Variational_shape_approximation.h || \
 		(apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q g++ libcgal-dev libeigen3-dev libgmp-dev libmpfr-dev)
 	$(BIN)/python -m bench.run cgal

@@ -9,25 +9,26 @@ samples, and only the samples whose bound could reach the quantile need the exac
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _dot(x, y):
     return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _sub(x, y):
     return (x[0] - y[0], x[1] - y[1], x[2] - y[2])
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _along(x, d, t):  # x + t d
     return (x[0] + t * d[0], x[1] + t * d[1], x[2] + t * d[2])
 
 
-@njit(cache=True, error_model="numpy")  # 0 / 0 on a degenerate triangle: NaN, not an exception
+@njit(error_model="numpy")  # 0 / 0 on a degenerate triangle: NaN, not an exception
 def _point_triangle_sq(p, a, b, c):
     """Squared distance from ``p`` to the triangle ``abc`` (3-tuples): the closest point by its
     Voronoi region (Ericson, Real-Time Collision Detection, §5.1.5); the nearest corner when the
@@ -60,13 +61,14 @@ def _point_triangle_sq(p, a, b, c):
     return d
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _face_sq(p, V, F, g):
     a, b, c = F[g, 0], F[g, 1], F[g, 2]
     return _point_triangle_sq(p, (V[a, 0], V[a, 1], V[a, 2]), (V[b, 0], V[b, 1], V[b, 2]), (V[c, 0], V[c, 1], V[c, 2]))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(aot=("float64[:, ::1], float64[:, ::1], int64[:, ::1], "
+           "int64[::1], int64[:, ::1], int64",), error_model="numpy")
 def near_faces_sq(P, V, F, face, neighbors, steps=0):
     """(k,) squared distance from each point ``P[i]`` to the nearest of the triangle
     ``F[face[i]]`` of ``V`` and its neighbours ``neighbors[face[i]]`` (-1: none), then of the

@@ -5,9 +5,9 @@ loops and ground-truth curves all become vertex chains through :func:`chains`.
 """
 from __future__ import annotations
 
-import sys
-
 import numpy as np
+
+from . import jit
 
 
 def unique_edges(edges: np.ndarray) -> np.ndarray:
@@ -66,7 +66,7 @@ def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
         b = np.asarray(list(breaks), dtype=np.int64)
         b = b[(b >= 0) & (b < n)]
         is_node[b[deg[b] > 0]] = True
-    if "numba" in sys.modules:  # an extraction (VSA loaded it): the walk in numba
+    if jit.ready():  # compiled kernels at hand (always in an extraction): the walk in numba
         from .graph_walk import walk_all
 
         flat, starts, closed = walk_all(indptr, nbr, is_node, deg)
@@ -76,8 +76,9 @@ def chains(edges: np.ndarray, breaks=None) -> list[tuple[np.ndarray, bool]]:
 
 def _walk_all(indptr, nbr, is_node, deg) -> list[tuple[np.ndarray, bool]]:
     """:func:`swfg.graph_walk.walk_all` in Python, as a list of ``(vertices, closed)``: for the
-    processes that never load numba (mesh validation, evaluation, tables), where importing it
-    would cost ~76 MB and ~1 s; about 3 µs per chain vertex. Same chains (tested)."""
+    processes that never load numba (mesh validation, evaluation, tables) when the kernels were
+    not compiled ahead of time (:mod:`swfg.jit`), where importing it would cost ~76 MB and ~1 s;
+    about 3 µs per chain vertex. Same chains (tested)."""
     used = np.zeros(len(nbr), dtype=bool)
 
     def walk(start, first_slot):

@@ -7,10 +7,11 @@ and wireframe merge of each search candidate, and 30k-vertex wireframes at 1M fa
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 
-@njit(cache=True)
+@njit()
 def _walk(start, first_slot, indptr, nbr, is_node, used, out, k):
     """One chain from node ``start`` through its CSR slot ``first_slot`` until the next node (or
     back at the start); writes it at ``out[k:]`` and returns the new end."""
@@ -33,7 +34,7 @@ def _walk(start, first_slot, indptr, nbr, is_node, used, out, k):
     return k
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], int64[::1], boolean[::1], int64[::1]",))
 def walk_all(indptr, nbr, is_node, deg):
     """Every chain of :func:`chains` (the walks from each node in id order, then the cycles of
     degree-2 vertices from their smallest id): concatenated vertices, start offsets (one more

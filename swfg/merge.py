@@ -21,12 +21,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from . import graph
+from .jit import njit
 from .npsum import npsum
 from .params import check, is_number
 from .wireframe import KINDS, made_curve
@@ -245,7 +245,8 @@ def remove_near_duplicates(topo, boundary_vertices, chains, tol, *, min_run=None
     return pieces, stats
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], int64[::1], int64[::1], int64[::1], int64[::1], int64[::1], "
+           "int64[::1], int64[::1], float64[::1], float64, float64",))
 def _near_runs(order, qstart, bpartner, ptr, to, Q, rank, qchain, seg, tol, min_run):
     """The near-duplicate decisions of :func:`remove_near_duplicates`, chain by chain in
     ``order`` (strongest first: a chain is near only what stronger chains kept). The run sums

@@ -5,10 +5,11 @@ the numpy code it replaces, in the last bits."""
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 
-@njit(cache=True)
+@njit()
 def _block(a, lo, n):
     """numpy's pairwise-summation leaf (n ≤ 128): eight accumulators, then the rest."""
     if n < 8:
@@ -29,7 +30,7 @@ def _block(a, lo, n):
     return res
 
 
-@njit(cache=True)
+@njit(aot=("float64[::1]",))
 def npsum(a):
     """``a.sum()`` with numpy's pairwise summation (the same additions in the same order, so the
     same bits as ``np.sum`` on a contiguous float64 array). Its recursion runs on an explicit

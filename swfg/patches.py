@@ -16,9 +16,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .graph import unique_keys
+from .jit import njit
 from .mesh import Topology
 from .params import check, is_number
 from .npsum import npsum
@@ -104,7 +104,7 @@ def normal_variance(topo: Topology, labels, faces=None) -> np.ndarray:
     return _normal_variance(labels, np.ascontiguousarray(q, dtype=np.float64), int(labels.max()) + 1)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _dot3(x, y):
     """``x · y`` for 3-vectors in the order of ``np.einsum("ij,ij->i")`` and
     ``np.einsum("ij,ikj->ik")`` (numpy 2.4: the first and third products, then the second), so
@@ -112,7 +112,7 @@ def _dot3(x, y):
     return (x[0] * y[0] + x[2] * y[2]) + x[1] * y[1]
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], int64",))
 def _normal_variance(labels, q, k):
     """:func:`normal_variance`'s sums in one pass, in face order (the additions of ``np.bincount``
     with weights, so the same bits; the separation calls it twice per split, ~50 splits per search
@@ -181,13 +181,13 @@ def _separate_worst_first(topo, labels, alpha, max_iter, max_patches, scratch):
     return compact(labels)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _before(keys, vals, i, j):
     """Heap order of entries ``i`` and ``j``: by key, then by value (``heapq`` on tuples)."""
     return keys[i] < keys[j] or (keys[i] == keys[j] and vals[i] < vals[j])
 
 
-@njit(cache=True)
+@njit()
 def _heap_push(keys, vals, size, key, val):
     keys[size], vals[size] = key, val
     pos = size
@@ -201,7 +201,7 @@ def _heap_push(keys, vals, size, key, val):
     return size + 1
 
 
-@njit(cache=True)
+@njit()
 def _heap_pop(keys, vals, size):
     top = vals[0]
     size -= 1
@@ -221,7 +221,8 @@ def _heap_pop(keys, vals, size):
     return top, size
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], float64[::1], int64[:, ::1], float64[::1], "
+           "int64[::1], float64, int64, int64, int64[::1]",))
 def _worst_first(labels, normals, areas, nbr, keys0, bad, alpha, max_iter, max_patches, scratch):
     """:func:`_separate_worst_first`'s loop, splitting ``labels`` in place: the same splits in
     the same order as ``heapq`` with Python's :func:`swfg.vsa.split_faces` (each patch a
@@ -389,7 +390,8 @@ def relabel_boundaries(topo: Topology, labels, max_rounds: int = 100) -> np.ndar
     return compact(labels)
 
 
-@njit(cache=True)
+@njit(aot=("int64[:, ::1], int64[:, ::1], int32[::1], int32[::1], boolean[::1], float64[::1], "
+           "float64[:, ::1], float64[:, ::1], int64[::1], int64[:, ::1], int64[::1], int64",))
 def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, active, max_rounds):
     """The rounds of :func:`relabel_boundaries` on ``labels`` and their neighbour labels ``nl``
     (:func:`_neighbor_labels`), both changed in place; ``active``: the faces to look at first."""
@@ -486,7 +488,7 @@ def _relabel_rounds(F, nb, vf_ptr, vf_idx, on_boundary, A, nbar, P, labels, nl, 
         mark[active] = False
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _push(g, mark, buf, n):
     """Append face ``g`` to ``buf[:n]`` unless ``mark`` says it is there; the new length."""
     if mark[g]:

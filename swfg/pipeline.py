@@ -242,10 +242,10 @@ def _scored(topo, curv, p: SWFGParams, objective, jaggedness: bool, cand: Candid
     return float(objective(cand)), cand
 
 
-def _load_numba():
-    """numba's CPU target, which the first load of any compiled kernel initialises (~0.2 s in a
-    fresh process; each later kernel loads in a few ms): loaded while the search's decimation
-    runs in its child, not in the first candidate's partition after it."""
+def _load_kernels():
+    """The compiled kernels (:mod:`swfg.jit`: the module compiled ahead of time, a few ms; without
+    it numba's CPU target, ~0.2 s in a fresh process, then a few ms a kernel): loaded while the
+    search's decimation runs in its child, not in the first candidate's partition after it."""
     from .npsum import npsum
 
     npsum(np.zeros(1))
@@ -289,7 +289,7 @@ def search_patches(V, F, topo, p: SWFGParams, say=None, curv=None, workers: int 
     from .process import Worker
 
     s = p.search
-    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_numba, decimate=decimate)
+    Vs, Fs, frame, ts = coarse_mesh(V, F, s.proxy_faces, "search proxy", meanwhile=_load_kernels, decimate=decimate)
     ts = topo if ts is None else ts
     # the features of every proxy candidate need it; computed once (in a child beside the first
     # candidate's partition it saved nothing: three processes then share the two cores)

@@ -35,6 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from . import jit
 from .graph import chain_steps, unique_keys
 from .mesh import Topology
 
@@ -130,8 +131,8 @@ def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
     keep = ef[:, 1] >= 0
     keep[np.asarray(cut_edges, dtype=np.int64)] = False
     m = len(topo.F)
-    if "numba" in sys.modules:  # an extraction (VSA loaded it): its union-find, numbered as scipy
-        from .vsa import components  # numbers them (0.65 -> 0.20 ms a call on the vase's proxy)
+    if jit.ready():  # compiled kernels at hand: VSA's union-find, numbered as scipy numbers them
+        from .vsa import components  # (0.65 -> 0.20 ms a call on the vase's proxy)
 
         joined = ef[keep]  # its columns as patch_components passes them: the same compiled kernel
         return components(m, joined[:, 0], joined[:, 1])[1]

@@ -260,7 +260,8 @@ def table3(df, p):
             "triangle counts, CPU % (CPU time / wall time of the job process, "
             "100 % = one core busy; the paper does not say what its CPU % is a share of) and peak RSS of "
             "the job process (resident shared-library pages included, which vary with the page "
-            "cache: importing numba alone added 35-96 MB of them on one machine), beside the paper's Table 3 "
+            "cache; an SWFG job no longer maps numba's, 78-108 MB of them, when its kernels were compiled "
+            "ahead of time), beside the paper's Table 3 "
             "for SWFG (other methods: paper_table3). "
             "Timings are from a shared 2-core machine and indicative only.")
 

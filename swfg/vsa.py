@@ -20,9 +20,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from .graph import unique_keys
+from .jit import njit
 from .mesh import Topology
 from .npsum import npsum
 from .params import check, is_number
@@ -114,7 +114,7 @@ def compact(labels) -> np.ndarray:
     return rank[labels - lo]
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], float64[::1], int64",))
 def _region_sums(labels, normals, areas, k):
     """(k, 3) ``S_R = sum A_f n_f`` and (k,) ``A_R = sum A_f`` per label, one pass in face order
     (the same additions in the same order as ``np.bincount``: equal bit for bit)."""
@@ -172,7 +172,7 @@ def fit_proxies(topo: Topology, labels, k: int | None = None) -> np.ndarray:
     return S / norm[:, None]
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], float64[::1], float64[:, ::1]",))
 def _face_errors(labels, normals, areas, proxies):
     """(m,) ``A_f |n_f - N_label|^2``, one pass (no (m, 3) temporaries)."""
     out = np.empty(labels.shape[0])
@@ -223,7 +223,7 @@ def _q(x, step):
     return np.round(np.asarray(x) / step) * step
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[::1], int64",))
 def _group_argmax(labels, values, k):
     """(k,) index of the largest value inside each label (ties: lowest index); one pass instead
     of a sort."""
@@ -249,7 +249,7 @@ def patch_components(topo: Topology, labels) -> tuple[int, np.ndarray]:
     return components(len(labels), same[:, 0], same[:, 1])
 
 
-@njit(cache=True)
+@njit(aot=("int64, int64[::1], int64[::1]", "int64, int64[:], int64[:]"))
 def components(n, a, b):
     """Connected components of the undirected graph on ``n`` nodes with edges ``(a[i], b[i])``,
     numbered as ``scipy.sparse.csgraph.connected_components`` numbers them (in order of each
@@ -358,7 +358,7 @@ def enforce_connectivity(topo: Topology, labels, fragment_frac: float = 0.25) ->
 # flooding (numba: a binary heap cannot be vectorised)
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _push(keys, pay, size, key, item):
     """Sift ``(key, item)`` up a binary min-heap of ``size`` entries; returns the new size."""
     pos = size
@@ -374,7 +374,7 @@ def _push(keys, pay, size, key, item):
     return size + 1
 
 
-@njit(cache=True, inline="always")
+@njit(inline="always")
 def _pop(keys, pay, size):
     """Remove the root of the heap; returns its item and the new size."""
     top = pay[0]
@@ -397,7 +397,8 @@ def _pop(keys, pay, size):
     return top, size
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], float64[:, ::1], int32[:, ::1], "
+           "int64[::1], int64[::1], float64, int64",))
 def _flood(seeds, proxies, geo, nbr, order, out, q, bits):
     """Grow regions from ``seeds`` in order of the face's own error against the proxy (not an
     accumulated cost; DESIGN §5.1), counted in quanta ``q`` (:func:`quantum`): the keys are the
@@ -443,7 +444,7 @@ def _flood(seeds, proxies, geo, nbr, order, out, q, bits):
     return out
 
 
-@njit(cache=True)
+@njit(aot=("int64[::1], float64[:, ::1], float64[::1], float64[:, ::1], float64",))
 def _best_faces(labels, normals, areas, proxies, q):
     """Per proxy, the face labelled with it that has the smallest error against it, errors rounded
     to the quantum ``q`` (ties: lowest id); one pass instead of a sort."""
@@ -735,7 +736,7 @@ def split_faces(topo: Topology, idx, r: int = 0, max_iter: int = 10, scratch=Non
     return lab == 1
 
 
-@njit(cache=True)
+@njit()
 def _fit_k(labels, normals, areas, k, qf):
     """:func:`fit_proxies` in numba (same operations in the same order; ``qf`` the face
     quantum of the weak-region fallback)."""
@@ -756,7 +757,7 @@ def _fit_k(labels, normals, areas, k, qf):
     return P
 
 
-@njit(cache=True)
+@njit(aot=("float64[:, ::1], float64[::1], int32[:, ::1], int64, float64, float64, float64",))
 def _split2(normals, areas, nbr, max_iter, tol, qf, qe):
     """The 2-proxy VSA of :func:`split_labels` on a region given as its own mesh (``nbr``:
     int32 local neighbours, -1 outside; ``qf``, ``qe``: its :func:`quantum`): seeds at the best

@@ -52,12 +52,12 @@ def test_chains_partition_the_edge_set(edges):
 
 
 def test_numba_walk_equals_python_walk(monkeypatch):
-    """chains() walks in numba once numba is loaded (an extraction) and in Python otherwise
-    (mesh validation, evaluation): the same chains in the same order, random graphs, cycles
-    and breaks included."""
-    import sys
+    """chains() walks in numba when compiled kernels are at hand (an extraction) and in Python
+    otherwise (mesh validation, evaluation without swfg._kernels): the same chains in the same
+    order, random graphs, cycles and breaks included."""
+    import numba  # noqa: F401  (the kernel's path: loaded or compiled ahead)
 
-    import numba  # noqa: F401  (the numba path needs it loaded)
+    from swfg import jit
 
     rng = np.random.default_rng(0)
     for trial in range(200):
@@ -73,7 +73,7 @@ def test_numba_walk_equals_python_walk(monkeypatch):
         breaks = rng.integers(0, n, int(rng.integers(0, 4))) if trial % 4 == 0 else None
         fast = chains(e, breaks)
         with monkeypatch.context() as m:
-            m.delitem(sys.modules, "numba")
+            m.setattr(jit, "ready", lambda: False)
             slow = chains(e, breaks)
         assert len(fast) == len(slow)
         for (a, ca), (b, cb) in zip(fast, slow):

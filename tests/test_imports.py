@@ -123,7 +123,8 @@ def test_no_import_cycles():
 def test_an_swfg_extraction_job_loads_no_meshlab_trimesh_or_mkl(tmp_path):
     """Issue 14 item 3: an extract job (the workflow's PLY in, the search at its defaults, outputs
     written) runs without pymeshlab, trimesh (+ networkx) and MKL (pypardiso): ~200 MB resident
-    that it does not need. Checked in a fresh interpreter, as the job runs."""
+    that it does not need; nor numba (~130 MB) when the kernels were compiled ahead of time
+    (swfg.jit). Checked in a fresh interpreter, as the job runs."""
     import json
     import subprocess
     import sys
@@ -145,7 +146,9 @@ def test_an_swfg_extraction_job_loads_no_meshlab_trimesh_or_mkl(tmp_path):
         f"methods.write_outputs(ext, V, {str(tmp_path / 'w.json')!r}, {str(tmp_path / 'w.obj')!r}, "
         f"{str(tmp_path / 'p.npz')!r})\n"
         "print(json.dumps({'n': int(ext.n_proxies), 'tried': len(ext.search_curve), "
-        "'loaded': sorted(m for m in ('pymeshlab', 'trimesh', 'networkx', 'pypardiso') if m in sys.modules)}))\n")
+        "'loaded': sorted(m for m in ('pymeshlab', 'trimesh', 'networkx', 'pypardiso', 'numba') if m in sys.modules)}))\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     got = json.loads(out.stdout.strip().splitlines()[-1])
-    assert got["tried"] >= 2 and got["loaded"] == [], got
+    from swfg import jit
+
+    assert got["tried"] >= 2 and got["loaded"] == ([] if jit._module() else ["numba"]), got

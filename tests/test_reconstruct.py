@@ -305,22 +305,23 @@ def _box_beside_a_square():
 @given(st.integers(0, 2**32 - 1), st.floats(0.0, 1.0))
 def test_cut_regions_are_scipys_components_with_or_without_numba(seed, frac):
     """The regions of a cut: numba's union-find in an extraction, scipy's components elsewhere
-    (a process that never loads numba); the same labels, numbered alike, and every region a
+    (a process without compiled kernels); the same labels, numbered alike, and every region a
     connected piece whose faces meet only across uncut edges."""
-    import sys
+    import numba  # noqa: F401  (the kernel's path: loaded or compiled ahead)
 
-    import numba  # noqa: F401  (loaded, as in an extraction, then hidden for scipy's path)
+    from swfg import jit
 
     topo = _box_beside_a_square()
     assert (topo.edge_faces[:, 1] < 0).any() and topo.face_components.max() == 1
     rng = np.random.default_rng(seed)
     cut = np.flatnonzero(rng.random(len(topo.edges)) < frac)
     fast = cut_regions(topo, cut)
-    hidden = sys.modules.pop("numba")
+    ready = jit.ready
+    jit.ready = lambda: False  # hypothesis runs many examples per fixture: no monkeypatch here
     try:
         slow = cut_regions(topo, cut)
     finally:
-        sys.modules["numba"] = hidden
+        jit.ready = ready
     assert fast.dtype == slow.dtype == np.int64 and np.array_equal(fast, slow)
     ef = topo.edge_faces
     inner = ef[:, 1] >= 0

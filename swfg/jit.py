@@ -1,0 +1,229 @@
+"""The numba kernels, compiled ahead of time at install and just in time otherwise.
+
+Loading numba to run a kernel costs a process ~130 MB of resident memory and 0.5-1 s: its 179 MB
+LLVM library is mapped (78-108 MB of it resident, depending on the page cache), its type system
+and CPU target take ~35 MB private. That is half the peak RSS of an extraction job at 60k faces
+(issue 14.3). So every kernel declares the argument types it is called with (``aot=``), and
+``make`` compiles them into one extension module, ``swfg._kernels`` (``python -m swfg.jit``,
+numba's pycc, for this machine's CPU). A call whose arguments have exactly a declared type runs
+that compiled code without importing numba; any other call, or any call when the module is
+missing or stale, compiles with numba as before. Both are the same LLVM code from the same
+source, so they give the same bits (tested).
+
+An export is named after its kernel, its argument types, the kernel modules' source and the CPU,
+so a module built before an edit of a kernel module, or on another CPU (a venv shared across a
+cluster), is never called: its names do not match.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import importlib
+import os
+import sys
+import types
+from pathlib import Path
+
+import numpy as np
+
+#: the modules that define kernels; their sources name the exports (``_stamp``)
+KERNEL_MODULES = ("npsum", "closest", "graph_walk", "vsa", "patches", "merge")
+MODULE = "_kernels"
+
+_KERNELS: dict[str, "Kernel"] = {}
+_ALIGNED_WRITEABLE = 0x100 | 0x400  # NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE
+#: a scalar argument's numba type, as ``numba.typeof`` gives it
+_SCALARS = {bool: "bool", np.bool_: "bool", int: "int64", np.int64: "int64", np.int32: "int32",
+            float: "float64", np.float64: "float64", np.float32: "float32"}
+
+
+def njit(aot=(), **options):
+    """``numba.njit(cache=True, **options)`` that also runs the kernel compiled ahead of time.
+
+    Parameters
+    ----------
+    aot : sequence of str
+        Argument types to compile ahead of time, each in numba's notation without a return type,
+        e.g. ``"int64[::1], float64[:, ::1], int64"``. Only calls from Python need them; a kernel
+        called only by kernels (``inline="always"`` ones above all) declares none.
+    """
+    options.setdefault("cache", True)
+
+    def wrap(fn):
+        k = Kernel(fn, options, tuple(aot))
+        _KERNELS[k.name] = k
+        return k
+
+    return wrap
+
+
+class Kernel:
+    """A numba kernel: the compiled-ahead export for its arguments' types, else numba's dispatcher.
+    ``py_func`` is the Python function, as on a numba dispatcher."""
+
+    def __init__(self, fn, options, aot):
+        functools.update_wrapper(self, fn)
+        self.py_func, self.options, self.aot = fn, options, aot
+        self.name = f"{fn.__module__.rsplit('.', 1)[-1]}_{fn.__name__}"
+        code = fn.__code__
+        self._params = code.co_varnames[:code.co_argcount]
+        self._dispatcher = None
+        self._by_key: dict[tuple, object] = {}  # argument types -> what runs them
+
+    def __call__(self, *args, **kwargs):
+        if kwargs or len(args) < len(self._params):
+            args = self._bind(args, kwargs)
+        key = tuple(map(type_key, args))
+        f = self._by_key.get(key)
+        if f is None:
+            f = self._by_key[key] = _exported(self.name, key) or self.dispatcher()
+        return f(*args)
+
+    def _bind(self, args, kwargs):
+        defaults = self.py_func.__defaults__ or ()
+        first_default = len(self._params) - len(defaults)
+        out = list(args)
+        for i in range(len(args), len(self._params)):
+            name = self._params[i]
+            out.append(kwargs.pop(name) if name in kwargs else defaults[i - first_default])
+        if kwargs:
+            raise TypeError(f"{self.__name__}() got unexpected keyword arguments {sorted(kwargs)}")
+        return tuple(out)
+
+    def dispatcher(self):
+        """numba's dispatcher of this kernel (imports numba). The kernels it calls are bound to
+        their dispatchers in a copy of its module's globals, as numba types only dispatchers."""
+        if self._dispatcher is None:
+            import numba
+
+            g = dict(self.py_func.__globals__)
+            fn = types.FunctionType(self.py_func.__code__, g, self.py_func.__name__,
+                                    self.py_func.__defaults__, self.py_func.__closure__)
+            fn.__qualname__, fn.__module__ = self.py_func.__qualname__, self.py_func.__module__
+            self._dispatcher = numba.njit(**self.options)(fn)
+            for name, v in g.items():  # after: kernels of one module refer to each other
+                if isinstance(v, Kernel):
+                    g[name] = v.dispatcher()
+        return self._dispatcher
+
+
+def type_key(a) -> tuple | str:
+    """The part of ``numba.typeof(a)`` a compiled export depends on: an array's dtype, ndim,
+    layout (1 C, 2 F, 0 any: numpy's flag bits, C first as numba has it) and its aligned and
+    writeable bits; a scalar's type."""
+    if isinstance(a, np.ndarray):
+        f = a.flags.num
+        return (a.dtype, a.ndim, (f & 1) or (f & 2), f & _ALIGNED_WRITEABLE)
+    return _SCALARS.get(type(a), type(a).__qualname__)
+
+
+def ready() -> bool:
+    """Whether a kernel call here costs no import of numba: the compiled module is current, or
+    numba is loaded already. Code with a Python path beside a kernel (for processes that never
+    load numba) takes the kernel then."""
+    return _module() is not None or "numba" in sys.modules
+
+
+@functools.lru_cache(maxsize=None)
+def _stamp() -> str:
+    """The kernel modules' sources, this file's and the CPU's model and flags (/proc/cpuinfo)."""
+    h = hashlib.sha1()
+    here = Path(__file__).parent
+    for name in ("jit", *KERNEL_MODULES):
+        h.update((here / f"{name}.py").read_bytes())
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if not line.strip():
+                    break  # the first CPU's block
+                if line.startswith(("vendor_id", "cpu family", "model", "flags")):
+                    h.update(line.encode())
+    except OSError:
+        pass
+    return h.hexdigest()
+
+
+def export_name(kernel: str, key: tuple) -> str:
+    """The compiled module's name for ``kernel`` called with arguments of types ``key``."""
+    return f"{kernel}_{hashlib.sha1(repr((key, _stamp())).encode()).hexdigest()[:12]}"
+
+
+@functools.lru_cache(maxsize=None)
+def _module():
+    if os.environ.get("SWFG_JIT_ONLY"):
+        return None
+    try:
+        mod = importlib.import_module(f"{__package__}.{MODULE}")
+    except ImportError:  # not built (no C compiler at install), or built against another numpy
+        return None
+    return mod if hasattr(mod, "stamp_" + _stamp()[:12]) else None
+
+
+def _exported(kernel: str, key: tuple):
+    mod = _module()
+    return None if mod is None else getattr(mod, export_name(kernel, key), None)
+
+
+def _numba_key(t) -> tuple | str:
+    """:func:`type_key` of a numba type."""
+    from numba import types as nt
+    from numba.np.numpy_support import as_dtype
+
+    if isinstance(t, nt.Array):
+        return (as_dtype(t.dtype), t.ndim, {"C": 1, "F": 2, "A": 0}[t.layout],
+                (0x100 if t.aligned else 0) | (0x400 if t.mutable else 0))
+    return str(t)
+
+
+def build(out_dir: Path | None = None) -> Path:
+    """Compile every kernel's declared argument types into ``swfg/_kernels*.so``.
+
+    Returns
+    -------
+    Path of the extension module written.
+    """
+    import tempfile
+
+    from .io import atomic_write
+
+    out_dir = Path(out_dir or Path(__file__).parent)
+    with tempfile.TemporaryDirectory() as tmp:
+        import warnings
+
+        from numba.core import sigutils
+        from numba.pycc import CC
+
+        for m in KERNEL_MODULES:
+            importlib.import_module(f"{__package__}.{m}")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            cc = CC(MODULE)
+        cc.output_dir, cc.target_cpu, cc.verbose = tmp, "host", False
+        # the stamp: a module whose stamp differs is not used at all
+        cc.export("stamp_" + _stamp()[:12], "int64()")(_zero)
+        for k in _KERNELS.values():
+            for decl in k.aot:
+                args, _ = sigutils.normalize_signature(f"({decl},)")
+                d = k.dispatcher()
+                d.compile(args)
+                ret = d.overloads[tuple(args)].signature.return_type
+                # a wrapper that calls the dispatcher keeps the kernel's own options (pycc
+                # compiles what it exports with numba's default ones: error_model="python")
+                names = ", ".join(f"a{i}" for i in range(len(args)))
+                ns = {"kernel": d}
+                exec(f"def call({names}):\n    return kernel({names})\n", ns)
+                key = tuple(_numba_key(t) for t in args)
+                cc.export(export_name(k.name, key), ret(*args))(ns["call"])
+        cc.compile()
+        built = next(Path(tmp).glob(f"{MODULE}.*.so"))
+        return atomic_write(out_dir / built.name, built.read_bytes())  # an import sees old or new
+
+
+def _zero():
+    return 0
+
+
+if __name__ == "__main__":
+    from swfg import jit  # the module the kernels register with, not this copy run as __main__
+
+    print(f"compiled the kernels ahead of time: {jit.build()}")
