@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 CORES  ?= all
 
-.PHONY: reproduce ablation test test-browser test-slurm bench bench-cgal lint clean
+.PHONY: kernels reproduce ablation test test-browser test-slurm bench bench-cgal lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -21,14 +21,16 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $@
 
 # The numba kernels compiled ahead of time into swfg/_kernels*.so (swfg/jit.py): an extraction
-# then never loads numba (~130 MB and ~0.5 s a process). Rebuilt when a kernel module changes.
-# It needs a C compiler (Debian's gcc, installed when missing); should the build fail all the
-# same, numba compiles the kernels when they are first used, as without it.
-KERNELS := $(VENV)/.kernels
-$(KERNELS): $(STAMP) swfg/jit.py $(shell grep -l "^from .jit import njit" swfg/*.py)
-	command -v cc >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc; } || true
-	$(BIN)/python -m swfg.jit || echo "warning: the kernels were not compiled ahead of time; numba compiles them when first used"
-	touch $@
+# then never loads numba (~130 MB and 0.5-1 s a process). Checked at every make (~0.2 s) and
+# rebuilt when missing or stale (a kernel module edited, another CPU). It needs a C compiler
+# (Debian's gcc, installed when missing); should the build fail all the same, numba compiles the
+# kernels when first used, as without it, and the reason is kept in .venv/.kernels-failed.
+KERNELS := kernels
+KERNELS_FAILED := $(VENV)/.kernels-failed
+kernels: $(STAMP)
+	@command -v cc >/dev/null || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q gcc; } || true
+	@$(BIN)/python -m swfg.jit --if-needed 2>$(KERNELS_FAILED) && rm -f $(KERNELS_FAILED) || \
+	  echo "warning: the kernels were not compiled ahead of time ($(KERNELS_FAILED)); numba compiles them when first used"
 
 reproduce: $(KERNELS)
 	$(BIN)/snakemake --cores $(CORES) --profile workflow/profiles/default

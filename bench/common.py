@@ -66,7 +66,8 @@ def rng(seed: int = 0):
 def warm_numba_cache() -> None:
     """Compile every numba kernel once in a throw-away process, so the measured processes load
     them from numba's on-disk cache (a cold compile adds ~170 MB to a process's peak RSS; it
-    happens once after each change of the kernels' source files)."""
+    happens once after each change of the kernels' source files). With the kernels compiled
+    ahead of time (:mod:`swfg.jit`) this compiles only calls of types they do not declare."""
     in_subprocess(
         "import json, numpy as np, trimesh\n"
         "from swfg.mesh import normalize\n"

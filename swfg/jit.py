@@ -64,7 +64,7 @@ class Kernel:
     def __init__(self, fn, options, aot):
         functools.update_wrapper(self, fn)
         self.py_func, self.options, self.aot = fn, options, aot
-        self.name = f"{fn.__module__.rsplit('.', 1)[-1]}_{fn.__name__}"
+        self.name = f"{fn.__module__}.{fn.__qualname__}"
         code = fn.__code__
         self._params = code.co_varnames[:code.co_argcount]
         self._dispatcher = None
@@ -80,15 +80,27 @@ class Kernel:
         return f(*args)
 
     def _bind(self, args, kwargs):
+        """``args`` completed by ``kwargs`` and the defaults, as Python binds a call."""
         defaults = self.py_func.__defaults__ or ()
         first_default = len(self._params) - len(defaults)
+        if len(args) > len(self._params):
+            raise TypeError(f"{self.__name__}() takes {len(self._params)} arguments, {len(args)} given")
         out = list(args)
-        for i in range(len(args), len(self._params)):
-            name = self._params[i]
-            out.append(kwargs.pop(name) if name in kwargs else defaults[i - first_default])
+        for i, name in enumerate(self._params):
+            if name in kwargs:
+                if i < len(args):
+                    raise TypeError(f"{self.__name__}() got multiple values for argument {name!r}")
+                out.append(kwargs.pop(name))
+            elif i >= len(args):
+                if i < first_default:
+                    raise TypeError(f"{self.__name__}() missing required argument {name!r}")
+                out.append(defaults[i - first_default])
         if kwargs:
             raise TypeError(f"{self.__name__}() got unexpected keyword arguments {sorted(kwargs)}")
         return tuple(out)
+
+    def __reduce__(self):  # pickled by name, as a function is
+        return (_named, (self.py_func.__module__, self.py_func.__qualname__))
 
     def dispatcher(self):
         """numba's dispatcher of this kernel (imports numba). The kernels it calls are bound to
@@ -107,14 +119,22 @@ class Kernel:
         return self._dispatcher
 
 
+def _named(module: str, qualname: str) -> "Kernel":
+    return getattr(importlib.import_module(module), qualname)
+
+
 def type_key(a) -> tuple | str:
     """The part of ``numba.typeof(a)`` a compiled export depends on: an array's dtype, ndim,
     layout (1 C, 2 F, 0 any: numpy's flag bits, C first as numba has it) and its aligned and
-    writeable bits; a scalar's type."""
-    if isinstance(a, np.ndarray):
+    writeable bits; a scalar's type. Anything else (ndarray subclasses such as masked arrays, an
+    int beyond int64) gets a key no export has, so numba decides what it is."""
+    t = type(a)
+    if t is np.ndarray:
         f = a.flags.num
         return (a.dtype, a.ndim, (f & 1) or (f & 2), f & _ALIGNED_WRITEABLE)
-    return _SCALARS.get(type(a), type(a).__qualname__)
+    if t is int and not -2**63 <= a < 2**63:
+        return "int beyond int64"
+    return _SCALARS.get(t, t.__qualname__)
 
 
 def ready() -> bool:
@@ -144,8 +164,10 @@ def _stamp() -> str:
 
 
 def export_name(kernel: str, key: tuple) -> str:
-    """The compiled module's name for ``kernel`` called with arguments of types ``key``."""
-    return f"{kernel}_{hashlib.sha1(repr((key, _stamp())).encode()).hexdigest()[:12]}"
+    """The compiled module's name for the kernel named ``kernel`` (``module.function``) called
+    with arguments of types ``key``."""
+    digest = hashlib.sha1(repr((kernel, key, _stamp())).encode()).hexdigest()[:16]
+    return f"{kernel.rsplit('.', 1)[-1]}_{digest}"
 
 
 @functools.lru_cache(maxsize=None)
@@ -178,25 +200,31 @@ def _numba_key(t) -> tuple | str:
 def build(out_dir: Path | None = None) -> Path:
     """Compile every kernel's declared argument types into ``swfg/_kernels*.so``.
 
+    Run in a process that has not imported numba (``python -m swfg.jit``): every kernel is
+    compiled afresh, in a cache of its own, because numba's on-disk cache checks an entry only
+    against its kernel's own file, not those of the kernels it calls in other modules.
+
     Returns
     -------
     Path of the extension module written.
     """
     import tempfile
+    import warnings
 
     from .io import atomic_write
 
+    if "numba" in sys.modules:
+        raise RuntimeError("swfg.jit.build() needs a process that has not imported numba: python -m swfg.jit")
     out_dir = Path(out_dir or Path(__file__).parent)
-    with tempfile.TemporaryDirectory() as tmp:
-        import warnings
-
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as tmp:
+        os.environ["NUMBA_CACHE_DIR"] = cache
         from numba.core import sigutils
         from numba.pycc import CC
 
         for m in KERNEL_MODULES:
             importlib.import_module(f"{__package__}.{m}")
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+            warnings.simplefilter("ignore")  # pycc's pending deprecation
             cc = CC(MODULE)
         cc.output_dir, cc.target_cpu, cc.verbose = tmp, "host", False
         # the stamp: a module whose stamp differs is not used at all
@@ -223,7 +251,16 @@ def _zero():
     return 0
 
 
-if __name__ == "__main__":
-    from swfg import jit  # the module the kernels register with, not this copy run as __main__
+def main(argv=None) -> int:
+    """``python -m swfg.jit [--if-needed]``: compile the kernels ahead of time (``--if-needed``:
+    only when the module is missing or stale: another source, another CPU)."""
+    from swfg import jit  # the module the kernels register with, not a copy run as __main__
 
+    if "--if-needed" in (sys.argv[1:] if argv is None else argv) and jit._module() is not None:
+        return 0
     print(f"compiled the kernels ahead of time: {jit.build()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -37,14 +36,58 @@ def arrays(draw):
     return a
 
 
-@settings(max_examples=200, deadline=None)
-@given(st.one_of(arrays(), st.integers(-2**62, 2**62), st.floats(allow_nan=False), st.booleans(),
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(arrays(), st.integers(-2**63, 2**63 - 1), st.floats(allow_nan=False), st.booleans(),
                  st.sampled_from((np.int64(3), np.int32(3), np.float64(0.5), np.float32(0.5), np.bool_(True)))))
 def test_type_key_is_what_numba_types(a):
     """An export is picked by :func:`swfg.jit.type_key`; numba's own ``typeof`` is the reference."""
     import numba
 
     assert jit.type_key(a) == jit._numba_key(numba.typeof(a))
+
+
+@pytest.mark.parametrize("a", [np.ma.masked_array([1.0, 1e300, 2.0], mask=[0, 1, 0]), np.zeros(3).view(np.matrix),
+                               np.zeros(3, dtype=">f8"), np.zeros(()), 2**63, -2**63 - 1])
+def test_what_no_export_takes(a):
+    """ndarray subclasses, a non-native byte order, 0-d arrays and ints beyond int64 never get
+    the key of a declared type (declared arrays are native, ≥ 1-d, plain ndarrays)."""
+    import numba
+
+    declared = {jit._numba_key(t) for t in (numba.float64[::1], numba.float64[:, ::1], numba.float64[:], numba.int64)}
+    assert jit.type_key(a) not in declared
+
+
+def test_masked_sum_is_numbas_answer():
+    """A masked array goes to numba, which refuses it, instead of an export that would sum its
+    masked values."""
+    from swfg.npsum import npsum
+
+    with pytest.raises(Exception):
+        npsum(np.ma.masked_array([1.0, 1e300, 2.0], mask=[0, 1, 0]))
+
+
+def test_calls_bind_as_python_does():
+    """Defaults, keywords and the errors of a wrong call, as for the Python function."""
+    from swfg.closest import near_faces_sq
+
+    P, V, F = np.zeros((1, 3)), np.eye(3), np.array([[0, 1, 2]])
+    face, nb = np.zeros(1, dtype=np.int64), np.full((1, 3), -1, dtype=np.int64)
+    ref = near_faces_sq.py_func(P, V, F, face, nb, 0)
+    for call in (lambda: near_faces_sq(P, V, F, face, nb), lambda: near_faces_sq(P, V, F, face, neighbors=nb),
+                 lambda: near_faces_sq(P, V, F, face, nb, steps=0)):
+        assert np.array_equal(call(), ref)
+    for bad in (lambda: near_faces_sq(P, V, F, face), lambda: near_faces_sq(P, V, F, face, nb, P=P),
+                lambda: near_faces_sq(P, V, F, face, nb, 0, 1), lambda: near_faces_sq(P, V, F, face, nb, step=1)):
+        with pytest.raises(TypeError):
+            bad()
+
+
+def test_a_kernel_pickles_by_name():
+    import pickle
+
+    from swfg.npsum import npsum
+
+    assert pickle.loads(pickle.dumps(npsum)) is npsum
 
 
 def test_every_module_with_kernels_is_stamped():
@@ -56,11 +99,14 @@ def test_every_module_with_kernels_is_stamped():
 
 @pytest.fixture
 def compiled():
+    """The compiled module; a skip only where make's build failed (and said why)."""
     mod = jit._module()
     if mod is None:
-        if shutil.which("cc"):
-            pytest.fail("swfg._kernels is missing or stale although a C compiler is here: run make")
-        pytest.skip("no C compiler: the kernels are compiled just in time")
+        failed = Path(sys.prefix, ".kernels-failed")
+        if failed.is_file():
+            pytest.skip("the kernels were not compiled ahead of time: "
+                        + (failed.read_text().strip().splitlines() or ["(no message)"])[-1])
+        pytest.fail("swfg._kernels is missing or stale: make builds it (python -m swfg.jit)")
     return mod
 
 
@@ -86,7 +132,7 @@ def test_calls_pick_the_export_or_numba(compiled, monkeypatch):
 
     a = np.random.default_rng(0).random(1000) * 10.0 ** np.random.default_rng(1).integers(-6, 6, 1000)
     assert npsum(a) == a.sum()
-    assert npsum._by_key[(jit.type_key(a),)] is getattr(compiled, jit.export_name("npsum_npsum", (jit.type_key(a),)))
+    assert npsum._by_key[(jit.type_key(a),)] is getattr(compiled, jit.export_name(npsum.name, (jit.type_key(a),)))
     s = a[::2]  # strided: not declared
     assert npsum(s) == s.sum() and npsum._by_key[(jit.type_key(s),)] is npsum.dispatcher()
     monkeypatch.setattr(jit, "_stamp", lambda: "another")
