@@ -18,10 +18,10 @@ reading the mesh PLY, :func:`swfg.methods.run`, :func:`swfg.methods.write_output
 child's own ``VmHWM`` (``ru_maxrss`` of a child carries over its parent's peak across fork +
 exec), with the RSS right after the imports and which heavy libraries the job loaded. Beside it,
 sampled every 5 ms, the peak of the job's private memory (``RssAnon``) and the file-backed part
-at the RSS peak (``RssFile``: mostly the shared libraries' pages, numba's 179 MB
-``libllvmlite.so`` first; how many of them count depends on the page cache — the same job on
-the same mesh had 105 MB of them in a venv installed hours before and 157 MB in one installed
-minutes before, so its VmHWM was 251 or 304 MB with the same 146 MB private).
+at the RSS peak (``RssFile``: the shared libraries' pages; how many of them count depends on
+the page cache. While the job loaded numba, its 179 MB ``libllvmlite.so`` made the same job on
+the same mesh 251 or 304 MB in a venv installed hours or minutes before, with the same 146 MB
+private; with the kernels compiled ahead of time, :mod:`swfg.jit`, the job maps ~40 MB of them).
 """
 from __future__ import annotations
 
