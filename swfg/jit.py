@@ -31,7 +31,7 @@ KERNEL_MODULES = ("npsum", "closest", "graph_walk", "vsa", "patches", "merge")
 MODULE = "_kernels"
 
 _KERNELS: dict[str, "Kernel"] = {}
-_ALIGNED_WRITEABLE = 0x100 | 0x400  # NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE
+_ALIGNED, _WRITEABLE = 0x100, 0x400  # NPY_ARRAY_ALIGNED, NPY_ARRAY_WRITEABLE
 #: a scalar argument's numba type, as ``numba.typeof`` gives it
 _SCALARS = {bool: "bool", np.bool_: "bool", int: "int64", np.int64: "int64", np.int32: "int32",
             float: "float64", np.float64: "float64", np.float32: "float32"}
@@ -131,7 +131,7 @@ def type_key(a) -> tuple | str:
     t = type(a)
     if t is np.ndarray:
         f = a.flags.num
-        return (a.dtype, a.ndim, (f & 1) or (f & 2), f & _ALIGNED_WRITEABLE)
+        return (a.dtype, a.ndim, (f & 1) or (f & 2), f & (_ALIGNED | _WRITEABLE))
     if t is int and not -2**63 <= a < 2**63:
         return "int beyond int64"
     return _SCALARS.get(t, t.__qualname__)
@@ -193,8 +193,19 @@ def _numba_key(t) -> tuple | str:
 
     if isinstance(t, nt.Array):
         return (as_dtype(t.dtype), t.ndim, {"C": 1, "F": 2, "A": 0}[t.layout],
-                (0x100 if t.aligned else 0) | (0x400 if t.mutable else 0))
+                (_ALIGNED if t.aligned else 0) | (_WRITEABLE if t.mutable else 0))
     return str(t)
+
+
+def declared(kernel: "Kernel") -> list[tuple[tuple, tuple]]:
+    """``(numba argument types, type key)`` of each of ``kernel``'s declared ``aot`` types."""
+    from numba.core import sigutils
+
+    out = []
+    for decl in kernel.aot:
+        args, _ = sigutils.normalize_signature(f"({decl},)")
+        out.append((tuple(args), tuple(map(_numba_key, args))))
+    return out
 
 
 def build(out_dir: Path | None = None) -> Path:
@@ -218,7 +229,6 @@ def build(out_dir: Path | None = None) -> Path:
     out_dir = Path(out_dir or Path(__file__).parent)
     with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as tmp:
         os.environ["NUMBA_CACHE_DIR"] = cache
-        from numba.core import sigutils
         from numba.pycc import CC
 
         for m in KERNEL_MODULES:
@@ -230,17 +240,15 @@ def build(out_dir: Path | None = None) -> Path:
         # the stamp: a module whose stamp differs is not used at all
         cc.export("stamp_" + _stamp()[:12], "int64()")(_zero)
         for k in _KERNELS.values():
-            for decl in k.aot:
-                args, _ = sigutils.normalize_signature(f"({decl},)")
+            for args, key in declared(k):
                 d = k.dispatcher()
                 d.compile(args)
-                ret = d.overloads[tuple(args)].signature.return_type
+                ret = d.overloads[args].signature.return_type
                 # a wrapper that calls the dispatcher keeps the kernel's own options (pycc
                 # compiles what it exports with numba's default ones: error_model="python")
                 names = ", ".join(f"a{i}" for i in range(len(args)))
                 ns = {"kernel": d}
                 exec(f"def call({names}):\n    return kernel({names})\n", ns)
-                key = tuple(_numba_key(t) for t in args)
                 cc.export(export_name(k.name, key), ret(*args))(ns["call"])
         cc.compile()
         built = next(Path(tmp).glob(f"{MODULE}.*.so"))

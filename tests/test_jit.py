@@ -112,15 +112,12 @@ def compiled():
 
 def test_every_declared_type_is_compiled(compiled):
     """Each kernel's ``aot`` types have their export, under the name a call looks up."""
-    from numba.core import sigutils
-
     for m in jit.KERNEL_MODULES:
         __import__(f"swfg.{m}")
     declared = 0
     for k in jit._KERNELS.values():
-        for decl in k.aot:
-            args, _ = sigutils.normalize_signature(f"({decl},)")
-            assert hasattr(compiled, jit.export_name(k.name, tuple(map(jit._numba_key, args)))), (k.name, decl)
+        for decl, (_, key) in zip(k.aot, jit.declared(k)):
+            assert hasattr(compiled, jit.export_name(k.name, key)), (k.name, decl)
             declared += 1
     assert declared >= 10
 
