@@ -170,3 +170,15 @@ def gmsh_cylinder(n_triangles: int = 20000):
         g.model.occ.synchronize()
         cm = mesh_current_model(g, n_triangles)
     return cm.V, cm.F
+
+
+def in_processes(fn, *iterables, workers: int = 2) -> list:
+    """``list(map(fn, *iterables))``, computed in ``workers`` spawned processes (``fn`` and the
+    items picklable: a library function, or a ``partial`` of one). For the suite's longest
+    serial work, meshing with gmsh and building the stand-ins, which use one core each: CI's
+    machine has two. Spawned, not forked: the test process may hold threads and gmsh state."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+        return list(pool.map(fn, *iterables))

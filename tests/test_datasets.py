@@ -11,15 +11,23 @@ from swfg.datasets.__main__ import main
 from swfg.datasets.standins import build_standin
 from swfg.mesh import MeshError, Topology, load_mesh
 
+from shapes import in_processes
+
 
 @pytest.fixture(scope="module")
 def standins(tmp_path_factory):
     """All 12 stand-ins built once: name -> (report, V, F, gt)."""
     out = tmp_path_factory.mktemp("standins")
+    specs = list_models({"type": "standins"})
+    # the largest first, so that the two processes finish together
+    names = sorted(specs, key=lambda name: -specs[name]["n_triangles"])
+    reports = dict(zip(names, in_processes(build, [specs[name] for name in names],
+                                           [out / f"{name}.ply" for name in names],
+                                           [out / f"{name}.gt.json" for name in names],
+                                           [out / f"{name}.png" if name == "vase" else None for name in names])))
     res = {}
-    for name, spec in list_models({"type": "standins"}).items():
-        preview = out / f"{name}.png" if name == "vase" else None
-        rep = build(spec, out / f"{name}.ply", out / f"{name}.gt.json", preview)
+    for name in specs:
+        rep = reports[name]
         V, F, vrep = load_mesh(out / f"{name}.ply")
         res[name] = (rep, V, F, groundtruth.read(out / f"{name}.gt.json", V, F), vrep, out)
     return res
@@ -122,8 +130,9 @@ def test_hexme_folder_with_ground_truth(hexme_dir, tmp_path):
     specs = list_models({"type": "folder", "path": str(hexme_dir), "n_triangles": 5000})
     steps = sorted(hexme_dir.glob("*.st*p"))
     assert len(specs) == len(steps) > 0
-    for name, spec in specs.items():
-        rep = build(spec, tmp_path / f"{name}.ply", tmp_path / f"{name}.gt.json")
+    reports = in_processes(build, specs.values(), [tmp_path / f"{name}.ply" for name in specs],
+                           [tmp_path / f"{name}.gt.json" for name in specs])
+    for name, rep in zip(specs, reports):
         assert rep["watertight"], name
         V, F, _ = load_mesh(tmp_path / f"{name}.ply")
         gt = groundtruth.read(tmp_path / f"{name}.gt.json", V, F)

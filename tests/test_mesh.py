@@ -1,6 +1,8 @@
 """swfg.mesh: loading, validation (bad input → clear MeshError), normalisation, topology."""
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 import trimesh
@@ -10,6 +12,8 @@ from hypothesis.extra.numpy import arrays
 
 from swfg.io import ply_bytes, read_own_ply
 from swfg.mesh import MeshError, Topology, _read_trimesh, load_mesh, normalize, validate
+
+from shapes import in_processes
 
 
 def box(subdiv=0):
@@ -420,8 +424,8 @@ def test_normals_and_areas_are_trimeshs_bit_for_bit(shape):
 @pytest.mark.shared
 def test_hexme_step_watertight_near_target(hexme_dir):
     """Issue 2: every HexMe STEP part meshes watertight and manifold within ±10% of 50k."""
-    for p in sorted(hexme_dir.glob("*.st*p")):
-        V, F, rep = load_mesh(p, 50_000)
+    paths = sorted(hexme_dir.glob("*.st*p"))
+    for p, (V, F, rep) in zip(paths, in_processes(partial(load_mesh, n_triangles=50_000), paths)):
         assert abs(len(F) / 50_000 - 1) <= 0.10, (p.name, len(F))
         assert rep["watertight"] and rep["winding_consistent"], p.name
 
