@@ -13,6 +13,12 @@ class MeshError(ValueError):
         self.name, self.defect = str(name), defect
         super().__init__(f"{name}: {defect}")
 
+    def __reduce__(self):
+        # pickled as (name, defect): by default an exception is rebuilt from its message alone,
+        # which this __init__ refuses, so a process pool over many parts raised BrokenProcessPool
+        # or a TypeError instead of the file and its defect
+        return type(self), (self.name, self.defect)
+
 
 def check_input_file(path: str | os.PathLike) -> Path:
     """``path`` as a :class:`~pathlib.Path` if it is a readable, non-empty regular file.

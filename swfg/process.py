@@ -355,9 +355,9 @@ def _worker_main(jobs, results, parent, fn, args):
         w0, c0 = time.perf_counter(), time.process_time()
         try:
             msg = ("ok", fn(*args, *job))
-        except BaseException as exc:  # sent back as it is when it pickles, else as its traceback
-            try:
-                pickle.dumps(exc)
+        except BaseException as exc:  # sent back as it is when it pickles both ways, else as its
+            try:  # traceback (one that pickles but does not unpickle would break the parent's recv)
+                pickle.loads(pickle.dumps(exc))
                 msg = ("error", exc)
             except Exception:
                 msg = ("error", RuntimeError(traceback.format_exc()))

@@ -266,6 +266,24 @@ def test_forked_returns_the_result_and_raises_the_childs_error():
         bg.result()
 
 
+class _OneWay(Exception):
+    """Pickles, but does not unpickle (its __init__ wants two arguments, its args hold one)."""
+
+    def __init__(self, a, b):
+        super().__init__(f"{a} and {b}")
+
+
+def _one_way(x):
+    raise _OneWay(x, "more")
+
+
+def test_an_error_that_does_not_unpickle_comes_back_as_its_traceback():
+    """The child's exception is sent as it is only when it survives pickle both ways: one that
+    pickles but does not unpickle broke the parent's receive with a TypeError of its own."""
+    with process.Forked(_one_way, 7) as bg, pytest.raises(RuntimeError, match=r"_OneWay: 7 and more"):
+        bg.result()
+
+
 def _scaled(a, k):
     if k < 0:
         raise ValueError(f"negative {k}")

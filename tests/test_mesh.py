@@ -192,6 +192,22 @@ def _valid_files() -> dict[str, bytes]:
 VALID_FILES = _valid_files()
 
 
+def test_a_mesh_error_crosses_processes_as_it_is(tmp_path):
+    """A MeshError keeps its file and defect through pickle, so that a process pool over many
+    parts raises it as it was raised (it raised BrokenProcessPool, the error not unpickling)."""
+    import pickle
+
+    bad = tmp_path / "bad.ply"
+    bad.write_text("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n0\n1\n2\n")
+    with pytest.raises(MeshError) as raised:
+        load_mesh(bad)
+    back = pickle.loads(pickle.dumps(raised.value))
+    assert type(back) is MeshError and str(back) == str(raised.value) == f"{bad}: {back.defect}"
+    assert (back.name, back.defect) == (raised.value.name, raised.value.defect) == (str(bad), raised.value.defect)
+    with pytest.raises(MeshError, match=r"bad\.ply: unreadable PLY file"):
+        in_processes(load_mesh, [bad], workers=1)
+
+
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(name=st.sampled_from(sorted(VALID_FILES)), data=st.data())
 def test_truncated_or_corrupted_files_give_mesh_or_mesherror(tmp_path_factory, name, data):
