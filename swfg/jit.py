@@ -19,6 +19,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib
+import inspect
 import os
 import sys
 import types
@@ -65,39 +66,21 @@ class Kernel:
         functools.update_wrapper(self, fn)
         self.py_func, self.options, self.aot = fn, options, aot
         self.name = f"{fn.__module__}.{fn.__qualname__}"
-        code = fn.__code__
-        self._params = code.co_varnames[:code.co_argcount]
+        self._signature = inspect.signature(fn)
+        self._n_params = len(self._signature.parameters)
         self._dispatcher = None
         self._by_key: dict[tuple, object] = {}  # argument types -> what runs them
 
     def __call__(self, *args, **kwargs):
-        if kwargs or len(args) < len(self._params):
-            args = self._bind(args, kwargs)
+        if kwargs or len(args) < self._n_params:  # as Python binds the call, with its errors
+            bound = self._signature.bind(*args, **kwargs)
+            bound.apply_defaults()
+            args = bound.args
         key = tuple(map(type_key, args))
         f = self._by_key.get(key)
         if f is None:
             f = self._by_key[key] = _exported(self.name, key) or self.dispatcher()
         return f(*args)
-
-    def _bind(self, args, kwargs):
-        """``args`` completed by ``kwargs`` and the defaults, as Python binds a call."""
-        defaults = self.py_func.__defaults__ or ()
-        first_default = len(self._params) - len(defaults)
-        if len(args) > len(self._params):
-            raise TypeError(f"{self.__name__}() takes {len(self._params)} arguments, {len(args)} given")
-        out = list(args)
-        for i, name in enumerate(self._params):
-            if name in kwargs:
-                if i < len(args):
-                    raise TypeError(f"{self.__name__}() got multiple values for argument {name!r}")
-                out.append(kwargs.pop(name))
-            elif i >= len(args):
-                if i < first_default:
-                    raise TypeError(f"{self.__name__}() missing required argument {name!r}")
-                out.append(defaults[i - first_default])
-        if kwargs:
-            raise TypeError(f"{self.__name__}() got unexpected keyword arguments {sorted(kwargs)}")
-        return tuple(out)
 
     def __reduce__(self):  # pickled by name, as a function is
         return (_named, (self.py_func.__module__, self.py_func.__qualname__))
