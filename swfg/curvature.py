@@ -13,9 +13,11 @@ coefficients are the derivatives of the principal curvatures along their own dir
 ``e = dk/dt = C(t, t, t)`` (Eq. 8–9; exact at the origin because the height field has zero
 gradient there).
 
-All vertices are fitted at once: the normal equations of every vertex are accumulated from
-moments ``Σ x^a y^b`` with one ``np.add.reduceat`` over the ring lists (CSR order) and solved as a
-stack of small systems.
+Each vertex's normal equations are accumulated from the moments ``Σ x^a y^b`` of its ring and
+solved by a numba kernel (:func:`_fit_rings`), one vertex at a time: the vectorised form (moments
+by ``np.add.reduceat`` over the ring lists, a stack of small systems for ``np.linalg.solve``) made
+~40 passes over the (pairs,) temporaries and cost 3.3x as much (6.8 s against 2.1 s for the
+curvature of a 1M-face torus; the same values to ~1e-13, relative).
 """
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+
+from .jit import njit
 
 
 @dataclass
@@ -76,16 +80,6 @@ def neighbourhoods(topo, min_points: int = 10, max_rings: int = 5) -> sp.csr_mat
     return R
 
 
-def _tangent_frames(N):
-    """(n, 3), (n, 3): unit tangents u, v with (u, v, N) right-handed."""
-    # cross with the coordinate axis least aligned with N: never degenerate
-    axis = np.zeros_like(N)
-    axis[np.arange(len(N)), np.argmin(np.abs(N), axis=1)] = 1.0
-    u = np.cross(N, axis)
-    u /= np.linalg.norm(u, axis=1, keepdims=True)
-    return u, np.cross(N, u)
-
-
 # exponents (a, b) and constant factors of the Eq. 7 basis, in coefficient order b0 b1 b2 c0 c1 c2 c3
 _QUAD_CUBIC = [((2, 0), 0.5), ((1, 1), 1.0), ((0, 2), 0.5),
                ((3, 0), 1 / 6), ((2, 1), 0.5), ((1, 2), 0.5), ((0, 3), 1 / 6)]
@@ -94,13 +88,13 @@ _QUAD_CUBIC = [((2, 0), 0.5), ((1, 1), 1.0), ((0, 2), 0.5),
 _LIN_QUAD_CUBIC = [((1, 0), 1.0), ((0, 1), 1.0)] + _QUAD_CUBIC
 
 
-def _fit(d, starts, counts, N, basis, ridge=1e-9):
-    """Least-squares height-field fit for every vertex at once.
+def _fit(V, R, N, basis, ridge=1e-9):
+    """Least-squares height-field fit of every vertex to its ring.
 
     Parameters
     ----------
-    d : (p, 3) neighbour minus vertex position, pairs grouped by vertex (CSR order)
-    starts, counts : (n,) CSR row starts and lengths
+    V : (n, 3) vertex positions
+    R : (n, n) CSR ring of each vertex (:func:`neighbourhoods`)
     N : (n, 3) unit normals (z axes of the frames)
     basis : list of ((a, b), factor): the monomials factor * x^a y^b of the height field
 
@@ -109,59 +103,108 @@ def _fit(d, starts, counts, N, basis, ridge=1e-9):
     coef : (n, len(basis)) coefficients in model units
     u, v : (n, 3) the frames' x and y axes
     """
-    u, v = _tangent_frames(N)
-    # np.repeat / np.take instead of fancy indexing: several times faster on (p, 3) gathers
-    x, y, z = (np.einsum("ij,ij->i", d, np.repeat(a, counts, axis=0)) for a in (u, v, N))
-    # per-vertex length scale: conditions the systems (monomials up to degree 6)
-    r2 = np.add.reduceat(x * x + y * y, starts) / counts
-    s = np.sqrt(np.maximum(r2, 1e-300))
-    inv = np.repeat(1.0 / s, counts)
-    x, y, z = x * inv, y * inv, z * inv
-    exps = [e for e, _ in basis]
-    fac = np.array([f for _, f in basis])
+    exps = np.array([e for e, _ in basis], dtype=np.int64)
     k = len(basis)
     # the normal matrix only needs the moments Σ x^a y^b of the pairwise products
-    pair_exp = [[(exps[i][0] + exps[j][0], exps[i][1] + exps[j][1]) for j in range(k)] for i in range(k)]
-    prod_exp = sorted({e for row in pair_exp for e in row})
-    pidx = {e: i for i, e in enumerate(prod_exp)}
-    max_deg = max(a for a, _ in prod_exp)
-    xp, yp = [np.ones_like(x)], [np.ones_like(y)]
-    for _ in range(max_deg):
-        xp.append(xp[-1] * x)
-        yp.append(yp[-1] * y)
-    # one contiguous 1-D reduceat per moment: far cheaper than reducing a stacked (p, 34) array
-    mom = np.empty((len(starts), len(prod_exp)))
-    for i, (a, b) in enumerate(prod_exp):
-        mom[:, i] = np.add.reduceat(xp[a] * yp[b], starts)
-    rhs = np.empty((len(starts), k))
-    for i, (a, b) in enumerate(exps):
-        rhs[:, i] = fac[i] * np.add.reduceat(xp[a] * yp[b] * z, starts)
-    M = mom[:, np.array([[pidx[e] for e in row] for row in pair_exp])] * np.outer(fac, fac)
-    # a tiny ridge keeps under-determined fits (tiny rings on boundaries) solvable
-    tr = np.trace(M, axis1=1, axis2=2)
-    M[:, np.arange(k), np.arange(k)] += (ridge * np.maximum(tr, 1e-300) / k)[:, None]
-    coef = np.linalg.solve(M, rhs[..., None])[..., 0]
-    # undo the scaling: a term of degree g scales by s^(1 - g)
-    deg = np.array([a + b for a, b in exps])
-    coef *= s[:, None] ** (1 - deg)[None, :]
+    prod = sorted({(a[0] + b[0], a[1] + b[1]) for a in exps.tolist() for b in exps.tolist()})
+    pidx = {e: i for i, e in enumerate(prod)}
+    pmap = np.array([[pidx[(a[0] + b[0], a[1] + b[1])] for b in exps.tolist()] for a in exps.tolist()], dtype=np.int64)
+    n = len(V)
+    coef, u, v = np.empty((n, k)), np.empty((n, 3)), np.empty((n, 3))
+    _fit_rings(np.ascontiguousarray(V, dtype=np.float64), R.indptr.astype(np.int64),
+               R.indices.astype(np.int32, copy=False), np.ascontiguousarray(N, dtype=np.float64), exps,
+               np.array([f for _, f in basis]), np.array(prod, dtype=np.int64), pmap, float(ridge), coef, u, v)
     return coef, u, v
 
 
-def _fit_blocked(V, R, N, basis, block: int = 2048):
-    """:func:`_fit` over blocks of ``block`` vertices: the (pairs × monomials) temporaries then
-    stay a few MB instead of ~100 MB at 50k triangles, at no cost in speed (2,048 rather than
-    8,192: 17 MB instead of 42 MB of temporaries at 62k triangles and 0.23 s instead of 0.36 s
-    CPU, the blocks staying in cache; per-vertex fits, so the same bits)."""
-    counts = np.diff(R.indptr)
-    out = [np.empty((len(V), len(basis))), np.empty((len(V), 3)), np.empty((len(V), 3))]
-    for lo in range(0, len(V), block):
-        hi = min(lo + block, len(V))
-        a, b = R.indptr[lo], R.indptr[hi]
-        cnt = counts[lo:hi]
-        d = np.take(V, R.indices[a:b], axis=0) - np.repeat(V[lo:hi], cnt, axis=0)
-        for dst, src in zip(out, _fit(d, R.indptr[lo:hi] - a, cnt, N[lo:hi], basis)):
-            dst[lo:hi] = src
-    return out
+@njit(aot=("float64[:, ::1], int64[::1], int32[::1], float64[:, ::1], int64[:, ::1], float64[::1], "
+           "int64[:, ::1], int64[:, ::1], float64, float64[:, ::1], float64[:, ::1], float64[:, ::1]",))
+def _fit_rings(V, indptr, indices, N, exps, fac, prod, pmap, ridge, coef, U, W):
+    """The kernel of :func:`_fit`, one vertex at a time: its tangent frame (u = N × the
+    coordinate axis least aligned with N, v = N × u), its ring in frame coordinates scaled by
+    the ring's RMS radius s (conditions the systems: monomials up to degree 6), the normal
+    equations from the moments Σ x^a y^b (``prod``; ``pmap``: the moment of each matrix entry)
+    with a tiny ridge that keeps under-determined fits (tiny rings on boundaries) solvable,
+    Gaussian elimination with partial pivoting, and the scaling undone (a term of degree g
+    scales by s^(1 - g)). Fills ``coef``, ``U``, ``W``."""
+    n = indptr.shape[0] - 1
+    k = exps.shape[0]
+    n_mom = prod.shape[0]
+    top = 0
+    for t in range(n_mom):
+        top = max(top, prod[t, 0], prod[t, 1])
+    longest = 0
+    for i in range(n):
+        longest = max(longest, indptr[i + 1] - indptr[i])
+    X = np.empty((longest, 3))
+    xp, yp = np.empty(top + 1), np.empty(top + 1)
+    mom, b = np.empty(n_mom), np.empty(k)
+    M = np.empty((k, k))
+    for i in range(n):
+        n0, n1, n2 = N[i, 0], N[i, 1], N[i, 2]
+        a0, a1, a2 = abs(n0), abs(n1), abs(n2)
+        if a0 <= a1 and a0 <= a2:  # N × e0, e1 or e2 (np.argmin's first on ties)
+            u0, u1, u2 = 0.0, n2, -n1
+        elif a1 <= a2:
+            u0, u1, u2 = -n2, 0.0, n0
+        else:
+            u0, u1, u2 = n1, -n0, 0.0
+        r = np.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        u0, u1, u2 = u0 / r, u1 / r, u2 / r
+        v0, v1, v2 = n1 * u2 - n2 * u1, n2 * u0 - n0 * u2, n0 * u1 - n1 * u0
+        lo, c = indptr[i], indptr[i + 1] - indptr[i]
+        r2 = 0.0
+        for q in range(c):
+            j = indices[lo + q]
+            d0, d1, d2 = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1], V[j, 2] - V[i, 2]
+            x = d0 * u0 + d1 * u1 + d2 * u2
+            y = d0 * v0 + d1 * v1 + d2 * v2
+            X[q, 0], X[q, 1], X[q, 2] = x, y, d0 * n0 + d1 * n1 + d2 * n2
+            r2 += x * x + y * y
+        s = np.sqrt(max(r2 / c, 1e-300))
+        inv = 1.0 / s
+        mom[:] = 0.0
+        b[:] = 0.0
+        xp[0], yp[0] = 1.0, 1.0
+        for q in range(c):
+            x, y, z = X[q, 0] * inv, X[q, 1] * inv, X[q, 2] * inv
+            for e in range(top):
+                xp[e + 1], yp[e + 1] = xp[e] * x, yp[e] * y
+            for t in range(n_mom):
+                mom[t] += xp[prod[t, 0]] * yp[prod[t, 1]]
+            for a in range(k):
+                b[a] += xp[exps[a, 0]] * yp[exps[a, 1]] * z
+        tr = 0.0
+        for a in range(k):
+            b[a] *= fac[a]
+            for c2 in range(k):
+                M[a, c2] = mom[pmap[a, c2]] * (fac[a] * fac[c2])
+            tr += M[a, a]
+        add = ridge * max(tr, 1e-300) / k
+        for a in range(k):
+            M[a, a] += add
+        for a in range(k):  # elimination with partial pivoting
+            p = a
+            for r_ in range(a + 1, k):
+                if abs(M[r_, a]) > abs(M[p, a]):
+                    p = r_
+            if p != a:
+                for c2 in range(k):
+                    M[a, c2], M[p, c2] = M[p, c2], M[a, c2]
+                b[a], b[p] = b[p], b[a]
+            for r_ in range(a + 1, k):
+                f = M[r_, a] / M[a, a]
+                for c2 in range(a, k):
+                    M[r_, c2] -= f * M[a, c2]
+                b[r_] -= f * b[a]
+        for a in range(k - 1, -1, -1):
+            acc = b[a]
+            for c2 in range(a + 1, k):
+                acc -= M[a, c2] * b[c2]
+            b[a] = acc / M[a, a]
+            coef[i, a] = b[a] * s ** (1 - exps[a, 0] - exps[a, 1])
+        U[i, 0], U[i, 1], U[i, 2] = u0, u1, u2
+        W[i, 0], W[i, 1], W[i, 2] = v0, v1, v2
 
 
 def curvature(topo, *, min_points: int = 10, refine_normal: bool = True, normals=None) -> Curvature:
@@ -200,13 +243,13 @@ def curvature(topo, *, min_points: int = 10, refine_normal: bool = True, normals
         norm[flat] = np.linalg.norm(N[flat], axis=1)
     N /= np.maximum(norm, 1e-300)[:, None]
     if refine_normal:
-        coef, u, v = _fit_blocked(V, R, N, _LIN_QUAD_CUBIC)
+        coef, u, v = _fit(V, R, N, _LIN_QUAD_CUBIC)
         g = coef[:, :2]  # gradient of h at the origin
         Nr = N - g[:, :1] * u - g[:, 1:] * v
         Nr /= np.linalg.norm(Nr, axis=1, keepdims=True)
         # keep the original normal where the fit is wild (near-degenerate rings)
         N = np.where((np.einsum("ij,ij->i", Nr, N) > np.cos(np.radians(30)))[:, None], Nr, N)
-    coef, u, v = _fit_blocked(V, R, N, _QUAD_CUBIC)
+    coef, u, v = _fit(V, R, N, _QUAD_CUBIC)
     b0, b1, b2, c0, c1, c2, c3 = coef.T
     # shape operator -B (positive = bending away from the normal)
     p, q, r = -b0, -b1, -b2

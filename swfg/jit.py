@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 #: the modules that define kernels; their sources name the exports (``_stamp``)
-KERNEL_MODULES = ("npsum", "closest", "graph_walk", "vsa", "patches", "merge")
+KERNEL_MODULES = ("npsum", "closest", "graph_walk", "vsa", "patches", "merge", "curvature")
 MODULE = "_kernels"
 
 _KERNELS: dict[str, "Kernel"] = {}

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from swfg.cad import gmsh_session, mesh_current_model
-from swfg.curvature import curvature, neighbourhoods, rms_curvature
+from swfg.curvature import _LIN_QUAD_CUBIC, _QUAD_CUBIC, _fit, curvature, neighbourhoods, rms_curvature
 from swfg.mesh import Topology
 from shapes import gmsh_cylinder, topology
 
@@ -114,6 +114,24 @@ def test_extremality_of_a_cubic_height_field():
     # boundary vertices (3-ring growth at the corners) stay finite
     assert np.isfinite(c.k_max).all() and np.isfinite(c.e_max).all()
     assert c.n_points.min() >= 10
+
+
+@pytest.mark.parametrize("basis", [_QUAD_CUBIC, _LIN_QUAD_CUBIC])
+def test_fit_is_the_least_squares_fit_of_each_ring(cylinder, basis):
+    """The kernel's coefficients and frames against numpy's least squares (SVD) of each vertex's
+    ring written out directly, on an irregular gmsh mesh with a boundary (rings of 2 to 5 rings);
+    the ridge (1e-9 of the trace) moves the solution by far less than the tolerance."""
+    topo = cylinder
+    R = neighbourhoods(topo)
+    N = topo.vertex_normals
+    coef, u, v = _fit(topo.V, R, N, basis)
+    assert np.allclose(np.einsum("ij,ij->i", u, v), 0) and np.allclose(np.cross(u, v), N)
+    for i in np.random.default_rng(0).choice(len(topo.V), 200, replace=False):
+        d = topo.V[R.indices[R.indptr[i]:R.indptr[i + 1]]] - topo.V[i]
+        x, y, z = d @ u[i], d @ v[i], d @ N[i]
+        A = np.stack([f * x**a * y**b for (a, b), f in basis], axis=1)
+        ref = np.linalg.lstsq(A, z, rcond=None)[0]
+        assert np.allclose(coef[i], ref, rtol=1e-6, atol=1e-6 * np.abs(ref).max()), i
 
 
 def test_boundary_and_flat_patch():
