@@ -1,13 +1,36 @@
-"""Chaining undirected edge sets into curves.
+"""Chaining undirected edge sets into curves, and the connected components of a graph.
 
 One piece of code for one idea: patch boundaries, sharp-edge sets, snapped crest lines, boundary
-loops and ground-truth curves all become vertex chains through :func:`chains`.
+loops and ground-truth curves all become vertex chains through :func:`chains`; mesh components,
+corner fans, patch pieces and reconstruction regions come from :func:`connected_components`.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from . import jit
+
+
+def connected_components(n: int, a, b) -> tuple[int, np.ndarray]:
+    """Connected components of the undirected graph on ``n`` nodes with edges ``(a[i], b[i])``.
+
+    Returns
+    -------
+    k : number of components
+    labels : (n,) int64, numbered in order of each component's smallest node, as
+        ``scipy.sparse.csgraph.connected_components`` numbers them
+    """
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    if jit.ready():  # compiled kernels at hand: union-find, 3-6x faster than scipy's CSR + search
+        from .graph_walk import components
+
+        return components(int(n), a, b)
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components as scipy_components
+
+    k, labels = scipy_components(sp.coo_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(n, n)),
+                                 directed=False)
+    return int(k), labels.astype(np.int64)
 
 
 def unique_edges(edges: np.ndarray) -> np.ndarray:

@@ -1,5 +1,6 @@
-"""The chain walk of :func:`swfg.graph.chains` in numba (a module of its own, so that importing
-:mod:`swfg.graph`, which :mod:`swfg.mesh` does, does not import numba).
+"""The graph kernels of :mod:`swfg.graph` in numba, the chain walk of :func:`swfg.graph.chains`
+and the union-find of :func:`swfg.graph.connected_components` (a module of their own, so that
+importing :mod:`swfg.graph`, which :mod:`swfg.mesh` does, does not import numba).
 
 The walk visits every vertex of every chain once, in Python ~3 µs per vertex: the crest lines
 and wireframe merge of each search candidate, and 30k-vertex wireframes at 1M faces.
@@ -59,3 +60,43 @@ def walk_all(indptr, nbr, is_node, deg):
             starts.append(k)
             closed.append(True)
     return out[:k], np.array(starts, np.int64), np.array(closed, np.bool_)
+
+
+@njit(aot=("int64, int64[::1], int64[::1]", "int64, int64[:], int64[:]"))
+def components(n, a, b):
+    """Connected components of the undirected graph on ``n`` nodes with edges ``(a[i], b[i])``,
+    numbered as ``scipy.sparse.csgraph.connected_components`` numbers them (in order of each
+    component's smallest node). Union-find: 0.03 s at 1M faces where scipy, which builds the
+    graph's CSR and its transpose first, took 0.2 s; VSA and its post-processing ask for the
+    pieces of the patches several times per extraction, and reading a mesh for its corner fans
+    (3 nodes a face).
+
+    Returns
+    -------
+    k : number of components, labels : (n,) int64
+    """
+    root = np.arange(n)
+    for i in range(a.shape[0]):
+        x, y = a[i], b[i]
+        while root[x] != x:  # path halving
+            root[x] = root[root[x]]
+            x = root[x]
+        while root[y] != y:
+            root[y] = root[root[y]]
+            y = root[y]
+        if x < y:  # the smaller node is the root: each root is its component's smallest node
+            root[y] = x
+        elif y < x:
+            root[x] = y
+    labels = np.empty(n, np.int64)
+    k = 0
+    for v in range(n):  # a root precedes every node of its component
+        r = root[v]
+        while root[r] != r:
+            r = root[r]
+        if r == v:
+            labels[v] = k
+            k += 1
+        else:
+            labels[v] = labels[r]
+    return k, labels

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
 from . import graph
 from .errors import MeshError, check_input_file
@@ -698,8 +697,7 @@ class Topology:
         same = self.F.ravel()[h0] == self.F.ravel()[h1]
         a = np.r_[h0, end0]
         b = np.r_[np.where(same, h1, end1), np.where(same, end1, h1)]
-        G = sp.csr_matrix((np.ones(len(a), dtype=np.int8), (a, b)), shape=(3 * m, 3 * m))
-        return connected_components(G, directed=False)[1].astype(np.int64)
+        return graph.connected_components(3 * m, a, b)[1]
 
     @cached_property
     def non_manifold_vertices(self) -> np.ndarray:
@@ -714,10 +712,8 @@ class Topology:
     @cached_property
     def face_components(self) -> np.ndarray:
         """(m,) connected-component label of each face (faces joined across shared edges)."""
-        m = len(self.F)
         fa = self.face_adjacency
-        G = sp.coo_matrix((np.ones(len(fa)), (fa[:, 0], fa[:, 1])), shape=(m, m))
-        return connected_components(G, directed=False)[1].astype(np.int64)
+        return graph.connected_components(len(self.F), fa[:, 0], fa[:, 1])[1]
 
     @cached_property
     def boundary_edges(self) -> np.ndarray:

@@ -33,10 +33,8 @@ from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components
 
-from . import jit
-from .graph import chain_steps, unique_keys
+from .graph import chain_steps, connected_components, unique_keys
 from .mesh import Topology
 
 METHODS = ("auto", "cycles", "smooth")
@@ -130,14 +128,8 @@ def cut_regions(topo: Topology, cut_edges: np.ndarray) -> np.ndarray:
     ef = topo.edge_faces
     keep = ef[:, 1] >= 0
     keep[np.asarray(cut_edges, dtype=np.int64)] = False
-    m = len(topo.F)
-    if jit.ready():  # compiled kernels at hand: VSA's union-find, numbered as scipy numbers them
-        from .vsa import components  # (0.65 -> 0.20 ms a call on the vase's proxy)
-
-        joined = ef[keep]  # its columns as patch_components passes them: the same compiled kernel
-        return components(m, joined[:, 0], joined[:, 1])[1]
-    G = sp.coo_matrix((np.ones(int(keep.sum())), (ef[keep, 0], ef[keep, 1])), shape=(m, m))
-    return connected_components(G, directed=False)[1].astype(np.int64)
+    joined = ef[keep]  # union-find: 0.65 -> 0.20 ms a call on the vase's proxy
+    return connected_components(len(topo.F), joined[:, 0], joined[:, 1])[1]
 
 
 def split_vertices(F: np.ndarray, labels: np.ndarray, n: int):

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .graph import unique_keys
+from .graph import connected_components, unique_keys
 from .jit import njit
 from .mesh import Topology
 from .npsum import npsum
@@ -246,46 +246,7 @@ def patch_components(topo: Topology, labels) -> tuple[int, np.ndarray]:
     """
     fa = topo.face_adjacency
     same = fa[labels[fa[:, 0]] == labels[fa[:, 1]]]
-    return components(len(labels), same[:, 0], same[:, 1])
-
-
-@njit(aot=("int64, int64[::1], int64[::1]", "int64, int64[:], int64[:]"))
-def components(n, a, b):
-    """Connected components of the undirected graph on ``n`` nodes with edges ``(a[i], b[i])``,
-    numbered as ``scipy.sparse.csgraph.connected_components`` numbers them (in order of each
-    component's smallest node). Union-find: 0.03 s at 1M faces where scipy, which builds the
-    graph's CSR and its transpose first, took 0.2 s, and VSA and its post-processing ask for
-    the pieces of the patches several times per extraction.
-
-    Returns
-    -------
-    k : number of components, labels : (n,) int64
-    """
-    root = np.arange(n)
-    for i in range(a.shape[0]):
-        x, y = a[i], b[i]
-        while root[x] != x:  # path halving
-            root[x] = root[root[x]]
-            x = root[x]
-        while root[y] != y:
-            root[y] = root[root[y]]
-            y = root[y]
-        if x < y:  # the smaller node is the root: each root is its component's smallest node
-            root[y] = x
-        elif y < x:
-            root[x] = y
-    labels = np.empty(n, np.int64)
-    k = 0
-    for v in range(n):  # a root precedes every node of its component
-        r = root[v]
-        while root[r] != r:
-            r = root[r]
-        if r == v:
-            labels[v] = k
-            k += 1
-        else:
-            labels[v] = labels[r]
-    return k, labels
+    return connected_components(len(labels), same[:, 0], same[:, 1])
 
 
 def is_connected(topo: Topology, labels) -> bool:

@@ -1,4 +1,5 @@
-"""swfg.graph: chains (splitting edge sets at junctions, endpoints, breaks; cycles closed), unique keys and edges."""
+"""swfg.graph: chains (splitting edge sets at junctions, endpoints, breaks; cycles closed), unique keys and
+edges, connected components."""
 from __future__ import annotations
 
 import numpy as np
@@ -126,3 +127,29 @@ def test_segment_sums_and_cumsums_are_numpys_to_the_bit(lengths, seed):
     got = graph.segment_cumsums(x, starts, lengths)
     ref = np.concatenate([np.zeros(0)] + [np.cumsum(x[s:s + n]) for s, n in zip(starts, lengths)])
     assert got.tobytes() == ref.tobytes()
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 40), st.lists(st.tuples(st.integers(0, 39), st.integers(0, 39)), max_size=60))
+def test_components_number_as_scipy_does(n, edges):
+    """The union-find kernel, with contiguous and strided edge columns, and the function around
+    it in either of its paths, against scipy's connected components."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    from swfg import jit
+    from swfg.graph_walk import components
+
+    e = np.array([(a, b) for a, b in edges if a < n and b < n], dtype=np.int64).reshape(-1, 2)
+    ref = connected_components(sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False)
+    for a, b in ((e[:, 0], e[:, 1]), (e[:, 0].copy(), e[:, 1].copy())):
+        k, lab = components(n, a, b)
+        assert k == ref[0] and lab.tolist() == ref[1].tolist()
+    for ready in (True, False):
+        original = jit.ready
+        jit.ready = lambda: ready
+        try:
+            k, lab = graph.connected_components(n, e[:, 0], e[:, 1])
+        finally:
+            jit.ready = original
+        assert k == ref[0] and lab.dtype == np.int64 and lab.tolist() == ref[1].tolist()

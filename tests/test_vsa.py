@@ -393,15 +393,3 @@ def test_flood_does_not_depend_on_the_face_layout(mesh):
     assert np.array_equal(A, np.bincount(zorder, weights=topo.face_areas, minlength=6))
     d = topo.face_normals - P[zorder]
     assert np.allclose(vsa.face_errors(topo, zorder, P), topo.face_areas * (d * d).sum(axis=1), rtol=1e-15, atol=0)
-
-
-@settings(max_examples=100, deadline=None)
-@given(st.integers(1, 40), st.lists(st.tuples(st.integers(0, 39), st.integers(0, 39)), max_size=60))
-def test_components_number_as_scipy_does(n, edges):
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-
-    e = np.array([(a, b) for a, b in edges if a < n and b < n], dtype=np.int64).reshape(-1, 2)
-    k, lab = vsa.components(n, e[:, 0], e[:, 1])
-    ref = connected_components(sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)), directed=False)
-    assert k == ref[0] and lab.tolist() == ref[1].tolist()
