@@ -16,8 +16,9 @@ gradient there).
 Each vertex's normal equations are accumulated from the moments ``Σ x^a y^b`` of its ring and
 solved by a numba kernel (:func:`_fit_rings`), one vertex at a time: the vectorised form (moments
 by ``np.add.reduceat`` over the ring lists, a stack of small systems for ``np.linalg.solve``) made
-~40 passes over the (pairs,) temporaries and cost 3.3x as much (6.8 s against 2.1 s for the
-curvature of a 1M-face torus; the same values to ~1e-13, relative).
+a pass over all ring pairs for each of the 25-34 moments and right-hand sides of a fit, and cost
+3.3x as much (6.8 s against 2.1 s for the curvature of a 1M-face torus; the same values to
+~1e-13, relative).
 """
 from __future__ import annotations
 
