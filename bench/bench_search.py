@@ -9,8 +9,9 @@ tables).
 SWFG runs as ``swfg extract`` runs it, with two workers (``SWFG_WORKERS=1``: in one process, as a
 workflow job with one thread), both the search and the fixed n. Times are wall (the bars) and CPU
 of this process and the workers it waited for (with two workers the CPU exceeds the wall; the
-load average is recorded beside each model), the fastest of ``SWFG_REPEATS`` runs (default 3,
-search and fixed n alternately). One process for all models, numba kernels warmed first.
+load average is recorded beside each model), the fastest of ``SWFG_REPEATS`` runs (default 5,
+search and fixed n alternately); the ratio of the medians is recorded beside the bars' ratio of
+the fastest runs. One process for all models, numba kernels warmed first.
 
 Memory (issue 14 item 3): peak RSS of one SWFG extraction job with the search at ≥ 60k triangles
 (the stand-ins of that size), measured as the workflow's extract job runs it — a fresh interpreter
@@ -88,7 +89,8 @@ def run() -> dict:
         r = measure(name, V, F)
         paper = TABLE3_TIME.get(name, {}).get("SWFG")
         r.update(paper_s=paper, ratio_to_fixed_wall=round(r["search_wall_s"] / r["fixed_wall_s"], 2),
-                 ratio_to_fixed_cpu=round(r["search_cpu_s"] / r["fixed_cpu_s"], 2))
+                 ratio_to_fixed_cpu=round(r["search_cpu_s"] / r["fixed_cpu_s"], 2),
+                 ratio_to_fixed_wall_median=round(r["search_wall_median_s"] / r["fixed_wall_median_s"], 2))
         models.append(r)
         # wall (the bars) and CPU (both workers): on a loaded machine the wall time is the load's,
         # while the CPU time bounds what an idle machine's wall time would be
@@ -99,7 +101,8 @@ def run() -> dict:
             checks[f"{name}_search_{clock}<={FIXED_FACTOR}x_fixed"] = t <= FIXED_FACTOR * r[f"fixed_{clock}_s"]
         print(f"  {name:10s} {r['n_faces']:6d} faces: search {r['search_wall_s']:6.2f} s wall "
               f"({r['search_cpu_s']:.2f} CPU), paper {paper}, fixed n={r['n_chosen']} {r['fixed_wall_s']:.2f} s "
-              f"({r['fixed_cpu_s']:.2f} CPU), H {r['H']:.5f}, load {r['load_avg_1min']}", flush=True)
+              f"({r['fixed_cpu_s']:.2f} CPU), ratio {r['ratio_to_fixed_wall']:.2f} (medians "
+              f"{r['ratio_to_fixed_wall_median']:.2f}), H {r['H']:.5f}, load {r['load_avg_1min']}", flush=True)
     memory = []
     for r in models:
         if r["n_faces"] >= RSS_MIN_FACES:

@@ -7,7 +7,8 @@ run it once with the old code first on ``PYTHONPATH`` and once with the new to c
 ``python -m bench.search_compare --table BEFORE.jsonl AFTER.jsonl`` prints the markdown table.
 ``SWFG_ONLY=gear,vase`` restricts the models, ``SWFG_PARAMS='{"search": {...}}'`` sets parameters,
 ``SWFG_WORKERS=1`` runs SWFG in one process (default 2, the CLI's ``swfg extract --workers``),
-``SWFG_REPEATS`` sets the runs timed per mesh (default 3, the fastest counts). Meshes:
+``SWFG_REPEATS`` sets the runs timed per mesh (default 5, the fastest counts; the medians are kept
+beside it). Meshes:
 the 12 stand-ins (built once under ``$SWFG_MESH_CACHE``, default /tmp/swfg-bench-meshes) and the
 HexMe parts in ../shared/datasets/hexme at 20k triangles (skipped when absent).
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -66,14 +68,17 @@ def timed(fn, *a, **k):
 
 def measure(name, V, F) -> dict:
     """One mesh's record: SWFG with the search and at the chosen fixed n, each run
-    ``SWFG_REPEATS`` times (default 3) alternately and timed by the fastest run (the machine's
-    speed drifts by tens of percent within minutes; every run gives the same result)."""
+    ``SWFG_REPEATS`` times (default 5) alternately and timed by the fastest run, the median
+    beside it (the machine's speed drifts by tens of percent within minutes, and a run after an
+    idle second is slower: telescope's fixed n, 10 runs back to back 0.35-0.49 s, after a 1 s
+    sleep each 0.46-0.67 s; three runs in this benchmark gave 0.55, 0.58 and 0.36 s). Every run
+    gives the same result."""
     from swfg.evaluate import evaluate
     from swfg.methods import run
 
     entry = "swfg.pipeline:extract"
     workers = int(os.environ.get("SWFG_WORKERS", "2"))
-    repeats = int(os.environ.get("SWFG_REPEATS", "3"))
+    repeats = int(os.environ.get("SWFG_REPEATS", "5"))
     run(entry, V, F, {"n_patches": 10})  # imports, numba kernels and caches warm before timing
     load = os.getloadavg()[0]
     extra = json.loads(os.environ.get("SWFG_PARAMS", "{}"))
@@ -90,9 +95,11 @@ def measure(name, V, F) -> dict:
     return {"name": name, "n_faces": int(len(F)), "workers": workers, "repeats": repeats,
             "search_wall_s": round(wall, 3), "search_cpu_s": round(cpu, 3),
             "search_wall_runs_s": [round(r[1], 3) for r in searched],
+            "search_wall_median_s": round(statistics.median(r[1] for r in searched), 3),
             "n_chosen": n, "n_patches": int(ext.labels.max()) + 1, "n_tried": len(curve),
             "fixed_wall_s": round(fwall, 3), "fixed_cpu_s": round(fcpu, 3),
             "fixed_wall_runs_s": [round(r[1], 3) for r in fixed],
+            "fixed_wall_median_s": round(statistics.median(r[1] for r in fixed), 3),
             "H": res["hausdorff"], "rms": res["rms"], "status": res["status"], "load_avg_1min": round(load, 2),
             "curve": curve}
 
