@@ -232,31 +232,48 @@ def cli_evaluate(args) -> int:
 # --------------------------------------------------------------------------------------------
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: the subcommands and their one-line help
+COMMANDS = {
+    "extract": "extract a wireframe from a mesh or CAD file",
+    "evaluate": "reconstruct a surface from a wireframe and measure it",
+    "view": "write a self-contained interactive 3D HTML page of a wireframe",
+    "datasets": "list or build mesh sets (same as python -m swfg.datasets)",
+}
+
+
+def _add_command_args(name: str, parser: argparse.ArgumentParser) -> None:
+    if name == "extract":
+        add_extract_args(parser).set_defaults(func=cli_extract)
+    elif name == "evaluate":
+        add_evaluate_args(parser).set_defaults(func=cli_evaluate)
+    elif name == "view":
+        from . import view
+
+        view.add_view_args(parser).set_defaults(func=view.cli_view)
+    # datasets: its own parser (main)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``swfg`` parser. With ``command`` only that subcommand's arguments are added, the
+    others are listed for the top-level help; None: every subcommand's. The first process of
+    ``swfg extract`` only parses and starts its child, and evaluate's defaults (from
+    swfg.metrics and swfg.reconstruct) import numpy and scipy: 0.5-1 s before the child started."""
     parser = argparse.ArgumentParser(prog="swfg", description="Shape Aware Wireframe Generation for Meshes")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("extract", help="extract a wireframe from a mesh or CAD file")
-    add_extract_args(p).set_defaults(func=cli_extract)
-    p = sub.add_parser("evaluate", help="reconstruct a surface from a wireframe and measure it")
-    add_evaluate_args(p).set_defaults(func=cli_evaluate)
-    from . import view
-
-    p = sub.add_parser("view", help="write a self-contained interactive 3D HTML page of a wireframe")
-    view.add_view_args(p).set_defaults(func=view.cli_view)
-    p = sub.add_parser("datasets", help="list or build mesh sets (same as python -m swfg.datasets)",
-                       add_help=False)
-    p.add_argument("rest", nargs=argparse.REMAINDER)
-    p.set_defaults(func=None)
+    for name, text in COMMANDS.items():
+        p = sub.add_parser(name, help=text)
+        if command is None or command == name:
+            _add_command_args(name, p)
     return parser
 
 
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
-    if args.command == "datasets":
+    if argv[:1] == ["datasets"]:  # before argparse, which would take its --help for swfg's
         from .datasets.__main__ import main as datasets_main
 
-        return datasets_main(args.rest)
+        return datasets_main(argv[1:])
+    args = build_parser(argv[0] if argv and argv[0] in COMMANDS else None).parse_args(argv)
     if not os.environ.get(WORKER):
         return _in_child(args, argv)
     from .mesh import MeshError

@@ -7,7 +7,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -110,3 +109,21 @@ def test_no_progress_bar_when_stderr_is_not_a_terminal_and_quiet_is_silent(tmp_p
     assert "it/s" not in proc.stderr and "\r" not in proc.stderr  # a log gets lines, not a bar
     proc = swfg("extract", src, "-o", tmp_path / "b.wire.json", "--param", "search.n_max=16", "--quiet")
     assert proc.returncode == 0 and proc.stderr == ""
+
+
+def test_the_first_process_of_extract_imports_no_numpy_or_scipy():
+    # it only parses and starts the child that does the work; evaluate's defaults would import
+    # numpy and scipy (0.5-1 s a call) were every subcommand's arguments built
+    code = ("import sys; from swfg import cli; cli.build_parser('extract').parse_args(['extract', 'm.ply', '-o', 'w.json']); "
+            "print(sorted(m for m in ('numpy', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+    for command, option in (("extract", "--patches"), ("evaluate", "--samples-per-face"), ("view", "--mesh")):
+        proc = swfg(command, "--help")  # each one's help still has its own arguments
+        assert proc.returncode == 0 and f"usage: swfg {command}" in proc.stdout and option in proc.stdout
+
+
+def test_datasets_help_is_the_datasets_commands_own():
+    proc = swfg("datasets", "--help")
+    assert proc.returncode == 0, proc.stderr
+    assert "{list,build}" in proc.stdout
