@@ -11,12 +11,15 @@ import os
 import re
 from functools import cached_property
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from . import graph
 from .errors import MeshError, check_input_file
+
+if TYPE_CHECKING:  # scipy.sparse is imported where a matrix is made: `swfg evaluate`'s first
+    import scipy.sparse as sp  # process imports this module (for its defaults), not scipy
 
 __all__ = ["MeshError", "load_mesh", "validate", "validated_topology", "normalize", "mesh_sha256", "Topology",
            "MESH_SUFFIXES", "CAD_SUFFIXES"]
@@ -541,6 +544,8 @@ class Topology:
             # thin faces: equal weights at vertices that would otherwise get none
             weight = np.bincount(F.ravel(), weights=angles.ravel(), minlength=len(self.V))
             angles = np.where(weight[F] > 0.0, angles, 1.0)
+        import scipy.sparse as sp
+
         col = np.tile(np.arange(len(F)).reshape((-1, 1)), (1, 3)).reshape(-1)
         A = sp.coo_matrix((angles.ravel(), (F.reshape(-1), col)), shape=(len(self.V), len(F)))
         return _unitize(A.dot(N))[0]
@@ -650,6 +655,8 @@ class Topology:
     @cached_property
     def vertex_adjacency(self) -> sp.csr_matrix:
         """(n, n) symmetric CSR adjacency of the edge graph (sorted indices)."""
+        import scipy.sparse as sp
+
         e, n = self.edges, len(self.V)
         A = sp.csr_matrix((np.ones(2 * len(e), dtype=np.int8), (np.r_[e[:, 0], e[:, 1]], np.r_[e[:, 1], e[:, 0]])),
                           shape=(n, n))
@@ -679,6 +686,8 @@ class Topology:
     @cached_property
     def vertex_faces(self) -> sp.csr_matrix:
         """(n, m) boolean CSR incidence: row ``v`` lists the faces around ``v``."""
+        import scipy.sparse as sp
+
         m = len(self.F)
         return sp.csr_matrix((np.ones(3 * m, dtype=bool), (self.F.ravel(), np.repeat(np.arange(m), 3))),
                              shape=(len(self.V), m))

@@ -15,7 +15,6 @@ import sys
 import time
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .graph import unique_keys
 from .process import die_with
@@ -571,6 +570,8 @@ def _pr(pred: np.ndarray, gt: np.ndarray, taus) -> dict:
             out.update({f"precision@{tau:g}": None, f"recall@{tau:g}": 0.0, f"f1@{tau:g}": 0.0})
         out["chamfer"] = None
         return out
+    from scipy.spatial import cKDTree
+
     d_pred = cKDTree(gt).query(pred)[0]   # each predicted sample to the nearest gt sample
     d_gt = cKDTree(pred).query(gt)[0]
     for tau in taus:

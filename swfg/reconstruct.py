@@ -30,12 +30,15 @@ import ctypes
 import sys
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from .graph import chain_steps, connected_components, unique_keys
 from .mesh import Topology
+
+if TYPE_CHECKING:  # imported where used, as in swfg.mesh
+    import scipy.sparse as sp
 
 METHODS = ("auto", "cycles", "smooth")
 #: auto: a sharp-segment ratio below this → smooth, else cycles (paper §3.3.1).
@@ -178,6 +181,8 @@ def fair(Fs: np.ndarray, n_split: int, pinned: np.ndarray, X_pinned: np.ndarray)
     X : (n_split, 3) float64; pinned rows are ``X_pinned`` exactly; rows of unreferenced vertices
     are NaN.
     """
+    import scipy.sparse as sp
+
     Fs = np.asarray(Fs, dtype=np.int64)
     e = np.sort(Fs[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
     key = unique_keys(e[:, 0] * n_split + e[:, 1])
@@ -234,6 +239,7 @@ def spd_solve(Q, B) -> np.ndarray:
     (k, r) float64
     """
     if Q.shape[0] <= SMALL_SYSTEM:
+        import scipy.sparse as sp
         from scipy.sparse.linalg import splu
 
         return splu(sp.csc_matrix(Q), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
@@ -255,6 +261,8 @@ def spd_solve(Q, B) -> np.ndarray:
 def _upper(Q: sp.csr_matrix) -> sp.csr_matrix:
     """Upper triangle (diagonal included) of a CSR matrix, sorted indices (scipy's ``triu`` goes
     through COO: 1.2 s at 9M entries, this 0.2 s)."""
+    import scipy.sparse as sp
+
     Q = sp.csr_matrix(Q)
     Q.sort_indices()  # in place: same matrix, and the product in fair() is a temporary
     rows = np.repeat(np.arange(Q.shape[0]), np.diff(Q.indptr))

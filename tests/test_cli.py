@@ -111,13 +111,15 @@ def test_no_progress_bar_when_stderr_is_not_a_terminal_and_quiet_is_silent(tmp_p
     assert proc.returncode == 0 and proc.stderr == ""
 
 
-def test_the_first_process_of_extract_imports_no_numpy_or_scipy():
-    # it only parses and starts the child that does the work; evaluate's defaults would import
-    # numpy and scipy (0.5-1 s a call) were every subcommand's arguments built
-    code = ("import sys; from swfg import cli; cli.build_parser('extract').parse_args(['extract', 'm.ply', '-o', 'w.json']); "
-            "print(sorted(m for m in ('numpy', 'scipy') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "[]"
+def test_the_first_process_imports_no_scipy():
+    # it only parses and starts the child that does the work: extract's needs neither numpy nor
+    # scipy, evaluate's defaults numpy (swfg.metrics, swfg.reconstruct); scipy cost 0.5-1 s a call
+    for command, args, allowed in (("extract", ["m.ply", "-o", "w.json"], set()),
+                                   ("evaluate", ["m.ply", "w.json", "-o", "e.json"], {"numpy"})):
+        code = (f"import json, sys; from swfg import cli; cli.build_parser({command!r}).parse_args({[command, *args]!r}); "
+                "print(json.dumps([m for m in ('numpy', 'scipy') if m in sys.modules]))")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+        assert set(json.loads(out)) <= allowed, (command, out)
     for command, option in (("extract", "--patches"), ("evaluate", "--samples-per-face"), ("view", "--mesh")):
         proc = swfg(command, "--help")  # each one's help still has its own arguments
         assert proc.returncode == 0 and f"usage: swfg {command}" in proc.stdout and option in proc.stdout
