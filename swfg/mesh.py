@@ -346,12 +346,9 @@ def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonman
 def _repair(V, F, report, merge=True):
     # exact duplicate vertices: merge (STL soups, CAD faces meshed separately)
     if merge:
-        uv, inv = np.unique(V, axis=0, return_inverse=True)
-        inv = inv.reshape(-1)
+        uv, first, inv = graph.unique_rows(V)
     if merge and len(uv) < len(V):
         # keep first-occurrence order so repaired meshes stay close to the input numbering
-        first = np.full(len(uv), len(V), dtype=np.int64)
-        np.minimum.at(first, inv, np.arange(len(V)))
         order = np.argsort(first)
         rank = np.empty_like(order)
         rank[order] = np.arange(len(order))
@@ -373,7 +370,7 @@ def _repair(V, F, report, merge=True):
     if n < 2**21:
         _, first = np.unique((S[:, 0] * n + S[:, 1]) * n + S[:, 2], return_index=True)
     else:
-        _, first = np.unique(S, axis=0, return_index=True)
+        first = graph.unique_rows(S)[1]
     report["duplicate_faces"] = int(len(F) - len(first))
     F = F[np.sort(first)]
     # unreferenced vertices

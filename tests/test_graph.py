@@ -82,6 +82,18 @@ def test_numba_walk_equals_python_walk(monkeypatch):
 
 
 @settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(*[st.sampled_from([0.0, -0.0, 1.0, -2.5, 1e-300, 3.0])] * 3), min_size=1, max_size=40),
+       st.booleans())
+def test_unique_rows_is_numpys_unique_along_axis_0(rows, as_int):
+    # few distinct values, so rows repeat; -0.0 and 0.0 are one value to both
+    rows = np.array(rows) if not as_int else np.round(np.array(rows)).astype(np.int64)
+    u, first, inv = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+    got_u, got_first, got_inv = graph.unique_rows(rows)
+    assert np.array_equal(got_u, u) and np.array_equal(got_first, first)
+    assert np.array_equal(got_inv, inv.ravel())
+
+
+@settings(max_examples=200, deadline=None)
 @given(st.lists(st.integers(-3, 10**12), max_size=50))
 def test_unique_keys_is_numpys_unique(keys):
     keys = np.array(keys, dtype=np.int64)
