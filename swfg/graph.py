@@ -166,9 +166,9 @@ def unique_keys(keys: np.ndarray, return_inverse: bool = False, return_counts: b
 
 
 def unique_rows(rows: np.ndarray):
-    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)`` of a 2-D array by one
-    lexsort: the same rows in the same order, the same first occurrences and inverse (floats
-    compared as floats: -0.0 and 0.0 are one row, NaN never equal). numpy sorts the rows as one
+    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)`` of a 2-D array without
+    NaN by one lexsort: the same rows in the same order, the same first occurrences and inverse
+    (floats compared as floats: -0.0 and 0.0 are one row). numpy sorts the rows as one
     structured key: 0.93 s for the 500k vertices of a 1M-triangle mesh and 8.8 s for the 3M
     corners of a 1M-triangle soup (an STL file), this 0.24 / 2.4 s (numpy 2.4.6).
 
