@@ -53,7 +53,7 @@ def patch_colors(labels) -> np.ndarray:
 
 
 def render_mesh(ax, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, title=None,
-                curve_width=CURVE_WIDTH_PT):
+                curve_width=CURVE_WIDTH_PT, closed=False):
     """Draw a shaded mesh, and optionally curves on it, into a 2D matplotlib axes.
 
     Parameters
@@ -66,6 +66,11 @@ def render_mesh(ax, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, titl
     curves : list of ``(points (p, 3), color)`` or ``(points, color, width)`` polylines; width
         in points, like a matplotlib linewidth
     view : (elevation, azimuth) in degrees
+    closed : the mesh is closed and wound outward (as :func:`swfg.mesh.validate` leaves a
+        watertight mesh): the faces turned away from the viewer, hidden behind the others, are
+        not drawn. Half the triangles: a 1M-triangle picture took 0.80-0.88 s instead of
+        1.38-1.63 s (alternately), its pixels the same but along the occluding contours, by
+        antialiasing
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)
@@ -74,11 +79,14 @@ def render_mesh(ax, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, titl
     diag = float(np.linalg.norm(np.ptp(V, axis=0))) or 1.0
     tri = P[F]
     n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    base = np.tile(BASE_GREY, (len(F), 1)) if face_colors is None else np.asarray(face_colors, float)[:, :3]
+    if closed:  # the view's depth axis points at the viewer (view_matrix is a rotation)
+        front = n[:, 2] > 0
+        tri, n, base = tri[front], n[front], base[front]
     n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
     light = np.array([0.35, 0.55, 0.76])
     shade = 0.30 + 0.70 * np.abs(n @ light)  # two-sided: open or mis-oriented meshes still read
-    base = np.tile(BASE_GREY, (len(F), 1)) if face_colors is None else np.asarray(face_colors, float)[:, :3]
-    rgba = np.c_[np.clip(base * shade[:, None], 0, 1), np.ones(len(F))]
+    rgba = np.c_[np.clip(base * shade[:, None], 0, 1), np.ones(len(tri))]
 
     lo, hi = P[:, :2].min(axis=0), P[:, :2].max(axis=0)
     pad = 0.03 * float(np.max(hi - lo) or 1.0)
@@ -172,10 +180,12 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 110):
     return atomic_write(path, buf.getvalue())
 
 
-def mesh_png(path, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, title=None, size=(5, 5)):
-    """One-panel picture of a mesh (previews, ``swfg extract --png``)."""
+def mesh_png(path, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, title=None, size=(5, 5),
+             closed=False):
+    """One-panel picture of a mesh (previews, ``swfg extract --png``); ``closed``: see
+    :func:`render_mesh`."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=size)
-    render_mesh(ax, V, F, face_colors=face_colors, curves=curves, view=view, title=title)
+    render_mesh(ax, V, F, face_colors=face_colors, curves=curves, view=view, title=title, closed=closed)
     return save_figure(fig, path)

@@ -46,3 +46,21 @@ def test_curve_width_in_points_after_layout(tmp_path, width_pt, panels):
     # pixel coverage of the line (antialiased edges count by their fraction): its width
     wide = float(np.clip((surface - row[centre - 10:centre + 11]) / surface, 0, 1).sum())
     assert abs(wide - width_pt * dpi / 72) <= 0.5
+
+
+def test_a_closed_mesh_without_its_back_faces_looks_the_same(tmp_path):
+    # a closed, outward-wound box with its faces coloured by side: the faces turned away are
+    # hidden, so leaving them out changes only antialiased pixels along the contours; wound
+    # inward, the same culling leaves the far sides, which shows it culls
+    import trimesh
+
+    box = trimesh.creation.box().subdivide().subdivide()
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    colors = np.abs(np.asarray(box.face_normals)) * 0.8 + 0.1
+    img = {closed: mpimg.imread(mesh_png(tmp_path / f"{closed}.png", V, F, face_colors=colors, closed=closed))
+           for closed in (False, True)}
+    inside = mpimg.imread(mesh_png(tmp_path / "in.png", V, F[:, ::-1], face_colors=colors, closed=True))
+    obj = (img[False][..., :3] < 0.95).any(axis=2)  # the box's pixels (the background is white)
+    differ = lambda a, b: (np.abs(a[..., :3] - b[..., :3]) > 0.05).any(axis=2)  # noqa: E731
+    assert differ(img[False], img[True]).sum() < 0.03 * obj.sum()
+    assert differ(img[False], inside).sum() > 0.3 * obj.sum()
