@@ -120,8 +120,12 @@ def test_the_first_process_imports_no_scipy():
                 "print(json.dumps([m for m in ('numpy', 'scipy') if m in sys.modules]))")
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
         assert set(json.loads(out)) <= allowed, (command, out)
+
+
+def test_each_commands_help_lists_its_own_arguments():
+    # the parser builds only the command being run
     for command, option in (("extract", "--patches"), ("evaluate", "--samples-per-face"), ("view", "--mesh")):
-        proc = swfg(command, "--help")  # each one's help still has its own arguments
+        proc = swfg(command, "--help")
         assert proc.returncode == 0 and f"usage: swfg {command}" in proc.stdout and option in proc.stdout
 
 
