@@ -148,8 +148,8 @@ def cli_extract(args) -> int:
         f"{ext.n_patches} patches, " if ext.labels is not None else "") + \
         f"{wf.stats['n_curves']} curves, {wf.stats['n_sharp']} sharp (red)"
     colors = patch_colors(ext.labels) if ext.labels is not None else None
-    closed = bool(report.get("watertight") and report.get("winding_consistent"))  # validate winds it outward
-    written += [mesh_png(png, V, F, face_colors=colors, curves=wireframe_curves(wf, V), title=title, closed=closed),
+    written += [mesh_png(png, V, F, face_colors=colors, curves=wireframe_curves(wf, V), title=title,
+                         closed=report["outward"]),
                 write_mesh(mesh_out, V, F)]
     say(f"{wf.stats['n_curves']} curves ({wf.stats['n_sharp']} sharp), "
         f"{wf.timing['total_s']:.2f} s; wrote " + ", ".join(str(w) for w in written))

@@ -87,9 +87,11 @@ def _metrics_line(rec: dict) -> str:
 
 
 def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, out, model, method,
-                 label=None):
+                 label=None, closed=False):
     """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue) and
-    the reconstruction, side by side."""
+    the reconstruction, side by side. ``closed``: the mesh is closed and wound outward (its
+    validation's ``outward``), so its back faces are not drawn (:func:`swfg.render.render_mesh`);
+    never for the reconstruction, which may fold."""
     from . import wireframe as wfm
     from .io import read_patches
     from .methods import check_outputs
@@ -101,11 +103,12 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     wf = wfm.read(wire_path)
     rec = _record(metrics_path)
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.8))
-    render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)")
+    render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)", closed=closed)
     render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
-                title=f"{label} patches ({patches['n_patches']})")
+                title=f"{label} patches ({patches['n_patches']})", closed=closed)
     render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
-                title=f"wireframe ({len(wf.curves)} curves, {sum(c.sharp for c in wf.curves)} sharp)")
+                title=f"wireframe ({len(wf.curves)} curves, {sum(c.sharp for c in wf.curves)} sharp)",
+                closed=closed)
     if rec.get("status") == "ok":
         Vr, Fr = _load(recon_path)
         render_mesh(axes[3], Vr, Fr, title=f"reconstruction: {_metrics_line(rec)}")
@@ -125,9 +128,9 @@ def complexity_line(stats: dict) -> str:
             f"{pinned}, {stats.get('n_junctions', 0)} junctions")
 
 
-def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=None):
+def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=None, closed=False):
     """One panel per method: its wireframe on the mesh, with its size (curves, length, pinned
-    vertices, junctions) and its reconstruction distances."""
+    vertices, junctions) and its reconstruction distances. ``closed``: as :func:`panel_figure`'s."""
     from . import wireframe as wfm
 
     labels = labels or {}
@@ -145,7 +148,7 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
             continue
         wf = wfm.read(path)
         render_mesh(ax, V, F, curves=wireframe_curves(wf, V),
-                    title=f"{lab}: {complexity_line(wf.stats)}\n{_metrics_line(rec)}")
+                    title=f"{lab}: {complexity_line(wf.stats)}\n{_metrics_line(rec)}", closed=closed)
     fig.suptitle(model, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.93))  # leave room for the suptitle above the titles
     return save_figure(fig, out)

@@ -243,7 +243,8 @@ def validate(V, F, name="<mesh>", *, repair: bool = True, split_nonmanifold: boo
     F : (m', 3) int64
     report : dict with the repair counts (``polygons_triangulated``, ``short_faces_dropped`` [0
         here; files only]) and ``n_boundary_loops``, ``n_components``,
-        ``watertight``, ``winding_consistent``.
+        ``watertight``, ``winding_consistent``, ``outward`` (closed, consistently wound and
+        every component of positive volume: its faces face out).
     """
     return validated_topology(V, F, name, repair=repair, split_nonmanifold=split_nonmanifold)[:3]
 
@@ -328,8 +329,9 @@ def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonman
         V, F = _split_fans(topo)
         report["split_vertices"] = int(len(V) - len(topo.V))
         topo = Topology(V, F)
+    volumes = None
     if repair:
-        F, report["flipped_faces"] = _orient(topo)
+        F, report["flipped_faces"], volumes = _orient(topo)
         if report["flipped_faces"]:
             topo = Topology(V, F)
     report.update(n_vertices=int(len(V)), n_faces=int(len(F)),
@@ -338,6 +340,12 @@ def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonman
                   n_components=int(topo.face_components.max() + 1),
                   watertight=bool((counts == 2).all()),
                   winding_consistent=topo.winding_consistent)
+    # what a picture may cull (swfg.render.render_mesh(closed=...)): every face turned away from
+    # the viewer is hidden behind others; true after the repair of any closed orientable mesh
+    closed = report["watertight"] and report["winding_consistent"]
+    if closed and volumes is None:  # the repair's are these faces' (0.13 s at 1M faces)
+        volumes = component_volumes(V, F, topo.face_components)
+    report["outward"] = bool(closed and (volumes > 0).all())
     for cache in ("corner_fans", "non_manifold_vertices"):  # only the checks need them
         topo.__dict__.pop(cache, None)
     return V, F, report, topo
@@ -405,10 +413,28 @@ def _split_fans(topo: "Topology"):
     return np.vstack([topo.V, topo.V[vert[extra]]]), new_id[fan].reshape(-1, 3)
 
 
+def component_volumes(V, F, components) -> np.ndarray:
+    """Signed volume of each component (divergence theorem): positive where a closed component is
+    wound outward.
+
+    Parameters
+    ----------
+    V : (n, 3) float, F : (m, 3) int
+    components : (m,) int component of each face, 0..k-1
+
+    Returns
+    -------
+    (k,) float64
+    """
+    a, b, c = (V[F[:, i]] for i in range(3))
+    return np.bincount(components, weights=np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0)
+
+
 def _orient(topo: "Topology"):
     """Faces wound consistently per component and outward where the component is closed.
 
-    Returns the faces and how many were flipped."""
+    Returns the faces, how many were flipped and each component's signed volume with them
+    (:func:`component_volumes`)."""
     F = topo.F
     if not topo.winding_consistent:
         import trimesh
@@ -416,10 +442,9 @@ def _orient(topo: "Topology"):
         tm = trimesh.Trimesh(topo.V, F, process=False, validate=False)
         trimesh.repair.fix_winding(tm)
         F = np.asarray(tm.faces, dtype=np.int64)
-    # signed volume per component (divergence theorem); flip closed components that point inward
+    # flip the closed components that point inward
     comp = topo.face_components
-    a, b, c = (topo.V[F[:, i]] for i in range(3))
-    vol = np.bincount(comp, weights=np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0)
+    vol = component_volumes(topo.V, F, comp)
     open_edges = topo.edge_face_count == 1
     open_comp = np.zeros(len(vol), dtype=bool)
     open_comp[comp[topo.edge_faces[open_edges, 0]]] = True
@@ -427,7 +452,7 @@ def _orient(topo: "Topology"):
     if inward.any():
         F = np.where(inward[comp][:, None], F[:, ::-1], F)
     flipped = int((F != topo.F).any(axis=1).sum())
-    return (F if flipped else topo.F), flipped
+    return (F if flipped else topo.F), flipped, np.where(inward, -vol, vol)
 
 
 # --------------------------------------------------------------------------------------------

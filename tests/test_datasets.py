@@ -133,7 +133,7 @@ def test_hexme_folder_with_ground_truth(hexme_dir, tmp_path):
     reports = in_processes(build, specs.values(), [tmp_path / f"{name}.ply" for name in specs],
                            [tmp_path / f"{name}.gt.json" for name in specs])
     for name, rep in zip(specs, reports):
-        assert rep["watertight"], name
+        assert rep["watertight"] and rep["outward"], name  # the previews may cull their back faces
         V, F, _ = load_mesh(tmp_path / f"{name}.ply")
         gt = groundtruth.read(tmp_path / f"{name}.gt.json", V, F)
         assert len(gt["curves"]) == rep["n_gt_curves"] > 0, name

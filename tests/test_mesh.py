@@ -102,6 +102,25 @@ def test_open_and_multi_component_reported():
     assert rep["n_components"] == 2 and rep["n_boundary_loops"] == 1 and not rep["watertight"]
 
 
+def test_outward_says_whether_every_face_faces_out():
+    # what a picture may cull. The box's faces point away from its centre (checked here, not
+    # taken from the code): outward; reversed, inward, unless the repair winds it back
+    V, F = box(1)
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    assert (np.einsum("ij,ij->i", n, V[F].mean(axis=1) - V.mean(axis=0)) > 0).all()
+    assert validate(V, F, "box")[2]["outward"]
+    assert validate(V, F, "box", repair=False)[2]["outward"]
+    assert not validate(V, F[:, ::-1], "inward", repair=False)[2]["outward"]
+    assert validate(V, F[:, ::-1], "inward")[2]["outward"]
+    assert not validate(V, F[1:], "open")[2]["outward"]  # its inside shows through the hole
+    two = np.vstack([V, V + 5]), np.vstack([F, F[:, ::-1] + len(V)])
+    assert not validate(*two, "one part inward", repair=False)[2]["outward"]
+    assert validate(*two, "one part inward")[2]["outward"]
+    mixed = F.copy()
+    mixed[0] = mixed[0, ::-1]  # closed but wound inconsistently
+    assert not validate(V, mixed, "mixed", repair=False)[2]["outward"]
+
+
 def test_bowtie_vertex_reported_and_split():
     from shapes import bowtie
 

@@ -182,8 +182,9 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
 
     Returns
     -------
-    dict with name, set, source, triangles, target_triangles, vertices, watertight, components,
-    repairs, n_gt_curves, n_sharp, n_seam, build_s, sha256
+    dict with name, set, source, triangles, target_triangles, vertices, watertight, outward
+    (:func:`swfg.mesh.validate`'s: what its pictures may cull), components, repairs, n_gt_curves,
+    n_sharp, n_seam, build_s, sha256
     """
     t0 = time.perf_counter()
     name, source = spec["name"], str(spec["source"])
@@ -208,7 +209,7 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
     write_mesh(mesh_out, Vn, F)  # float64 PLY: reads back bit-identical, so the hash holds
     report = {"name": name, "set": spec.get("set"), "source": source, "triangles": int(len(F)),
               "target_triangles": n_tri, "vertices": int(len(Vn)), "watertight": rep["watertight"],
-              "components": rep["n_components"], "boundary_loops": rep["n_boundary_loops"],
+              "outward": rep["outward"], "components": rep["n_components"], "boundary_loops": rep["n_boundary_loops"],
               "repairs": repairs, "n_gt_curves": None, "n_sharp": None, "n_seam": None,
               "sha256": mesh_sha256(Vn, F), "normalize_transform": T.tolist()}
     gt = None
@@ -219,15 +220,15 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
         if gt_out is not None:
             groundtruth.write(gt_out, gt)
     if preview_out is not None:
-        _preview(preview_out, Vn, F, gt, name)
+        _preview(preview_out, Vn, F, gt, name, closed=rep["outward"])
     report["build_s"] = round(time.perf_counter() - t0, 3)
     return report
 
 
-def _preview(path, V, F, gt, title):
+def _preview(path, V, F, gt, title, closed=False):
     from ..render import SHARP_RED, SMOOTH_BLUE, mesh_png
 
     curves = None
     if gt is not None:
         curves = [(V[c["vertices"]], SHARP_RED if c["sharp"] else SMOOTH_BLUE, 1.2) for c in gt["curves"]]
-    mesh_png(path, V, F, curves=curves, title=title)
+    mesh_png(path, V, F, curves=curves, title=title, closed=closed)

@@ -218,13 +218,20 @@ def figure_search(job: dict) -> None:
                         job["wildcards"]["model"], job["params"].get("paper_n"))
 
 
+def _outward(record_path) -> bool:
+    """The mesh stage's record says its mesh is closed and wound outward (older records: no)."""
+    from .records import read
+
+    return bool((read(record_path).get("report") or {}).get("outward"))
+
+
 def figure_panel(job: dict) -> None:
     from ..figures import panel_figure
 
     i = job["input"]
     panel_figure(i["mesh"], i["patches"], i["wire"], i["recon"], i["metrics"],
                  job["output"]["png"], job["wildcards"]["model"], job["wildcards"]["method"],
-                 label=job["params"].get("label"))
+                 label=job["params"].get("label"), closed=_outward(i["record_mesh"]))
 
 
 def figure_methods(job: dict) -> None:
@@ -233,7 +240,8 @@ def figure_methods(job: dict) -> None:
     i = job["input"]
     methods_figure(i["mesh"], dict(zip(job["params"]["methods"], i["wire"])),
                    dict(zip(job["params"]["methods"], i["metrics"])),
-                   job["output"]["png"], job["wildcards"]["model"], job["params"].get("labels"))
+                   job["output"]["png"], job["wildcards"]["model"], job["params"].get("labels"),
+                   closed=_outward(i["record_mesh"]))
 
 
 def figure_bars(job: dict) -> None:

@@ -1,0 +1,50 @@
+"""swfg.figures through the workflow's figure jobs: the mesh's own panels leave out its back faces
+exactly when the mesh stage's record says the mesh is closed and wound outward; the
+reconstruction's panel never does (its surface may fold)."""
+import numpy as np
+import pytest
+import trimesh
+
+import swfg.figures as figures
+from swfg.harness import jobs
+from swfg.io import write_json, write_mesh
+from swfg.methods import run, write_outputs
+
+
+@pytest.fixture
+def outputs(tmp_path):
+    """A box's mesh, SWFG's files for it and an ok metrics record, as the workflow writes them."""
+    box = trimesh.creation.box().subdivide()
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    files = {"mesh": tmp_path / "box.ply", "recon": tmp_path / "recon.ply", "wire": tmp_path / "box.wire.json",
+             "patches": tmp_path / "box.patches.npz", "metrics": tmp_path / "box.metrics.json"}
+    write_mesh(files["mesh"], V, F)
+    write_mesh(files["recon"], V, F)
+    write_outputs(run("swfg.pipeline:extract", V, F, {"n_patches": 6}), V, files["wire"], tmp_path / "box.obj",
+                  files["patches"])
+    write_json(files["metrics"], {"status": "ok", "hausdorff": 0.0, "rms": 0.0})
+    return files
+
+
+@pytest.mark.parametrize("report", [{"outward": True}, {"outward": False}, {}])  # {}: a record from before
+def test_mesh_panels_cull_only_where_the_mesh_record_says_outward(outputs, tmp_path, monkeypatch, report):
+    drawn = []
+
+    def render_mesh(ax, V, F, **kw):
+        drawn.append((kw.get("title", "").split(":")[0], kw.get("closed", False)))
+        return real(ax, V, F, **kw)
+
+    real = figures.render_mesh
+    monkeypatch.setattr(figures, "render_mesh", render_mesh)
+    record = tmp_path / "mesh.record.json"
+    write_json(record, {"status": "ok", "stage": "mesh", "report": report})
+    i = {k: str(v) for k, v in outputs.items()} | {"record_mesh": str(record)}
+    jobs.figure_panel({"input": i, "output": {"png": str(tmp_path / "panel.png")}, "params": {},
+                       "wildcards": {"model": "box", "method": "swfg"}})
+    jobs.figure_methods({"input": i | {"wire": [i["wire"]], "metrics": [i["metrics"]]},
+                         "output": {"png": str(tmp_path / "methods.png")},
+                         "params": {"methods": ["swfg"]}, "wildcards": {"model": "box"}})
+    cull = bool(report.get("outward"))
+    assert drawn == [("box", cull), ("swfg patches (6)", cull), ("wireframe (12 curves, 12 sharp)", cull),
+                     ("reconstruction", False), ("swfg", cull)]
+    assert (tmp_path / "panel.png").read_bytes()[:4] == (tmp_path / "methods.png").read_bytes()[:4] == b"\x89PNG"
