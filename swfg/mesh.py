@@ -343,7 +343,7 @@ def validated_topology(V, F, name="<mesh>", *, repair: bool = True, split_nonman
     # what a picture may cull (swfg.render.render_mesh(closed=...)): every face turned away from
     # the viewer is hidden behind others; true after the repair of any closed orientable mesh
     closed = report["watertight"] and report["winding_consistent"]
-    if closed and volumes is None:  # the repair's are these faces' (0.13 s at 1M faces)
+    if closed and volumes is None:  # without the repair, which has them: 0.13 s at 1M faces
         volumes = component_volumes(V, F, topo.face_components)
     report["outward"] = bool(closed and (volumes > 0).all())
     for cache in ("corner_fans", "non_manifold_vertices"):  # only the checks need them

@@ -68,9 +68,9 @@ def render_mesh(ax, V, F, face_colors=None, curves=None, view=DEFAULT_VIEW, titl
     view : (elevation, azimuth) in degrees
     closed : the mesh is closed and wound outward (``outward`` in the report of
         :func:`swfg.mesh.validate`, which winds a watertight mesh so when it repairs): the faces
-        turned away from the viewer, hidden behind the others, are not drawn. Half the triangles: a 1M-triangle picture took 0.80-0.88 s instead of
-        1.38-1.63 s (alternately), its pixels the same but along the occluding contours, by
-        antialiasing
+        turned away from the viewer, hidden behind the others, are not drawn. Half the
+        triangles: a 1M-triangle picture took 0.80-0.88 s instead of 1.38-1.63 s (alternately),
+        its pixels the same but along the occluding contours, by antialiasing
     """
     V = np.asarray(V, dtype=np.float64)
     F = np.asarray(F, dtype=np.int64)

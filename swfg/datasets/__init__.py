@@ -209,7 +209,8 @@ def build(spec: dict, mesh_out, gt_out=None, preview_out=None) -> dict:
     write_mesh(mesh_out, Vn, F)  # float64 PLY: reads back bit-identical, so the hash holds
     report = {"name": name, "set": spec.get("set"), "source": source, "triangles": int(len(F)),
               "target_triangles": n_tri, "vertices": int(len(Vn)), "watertight": rep["watertight"],
-              "outward": rep["outward"], "components": rep["n_components"], "boundary_loops": rep["n_boundary_loops"],
+              "outward": rep["outward"], "components": rep["n_components"],
+              "boundary_loops": rep["n_boundary_loops"],
               "repairs": repairs, "n_gt_curves": None, "n_sharp": None, "n_seam": None,
               "sha256": mesh_sha256(Vn, F), "normalize_transform": T.tolist()}
     gt = None
