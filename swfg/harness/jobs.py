@@ -220,9 +220,7 @@ def figure_search(job: dict) -> None:
 
 def _outward(record_path) -> bool:
     """The mesh stage's record says its mesh is closed and wound outward (older records: no)."""
-    from .records import read
-
-    return bool((read(record_path).get("report") or {}).get("outward"))
+    return bool((records.read(record_path).get("report") or {}).get("outward"))
 
 
 def figure_panel(job: dict) -> None:
