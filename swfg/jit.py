@@ -12,7 +12,8 @@ source, so they give the same bits (tested).
 
 An export is named after its kernel, its argument types, the kernel modules' source and the CPU,
 so a module built before an edit of a kernel module, or on another CPU (a venv shared across a
-cluster), is never called: its names do not match.
+cluster), is never called: its names do not match. numba's own compilations are cached on disk
+by the sources they can compile in (:func:`_enable_caching`).
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ import importlib
 import inspect
 import os
 import sys
+import threading
 import types
 from pathlib import Path
 
@@ -95,11 +97,55 @@ class Kernel:
             fn = types.FunctionType(self.py_func.__code__, g, self.py_func.__name__,
                                     self.py_func.__defaults__, self.py_func.__closure__)
             fn.__qualname__, fn.__module__ = self.py_func.__qualname__, self.py_func.__module__
-            self._dispatcher = numba.njit(**self.options)(fn)
+            options = dict(self.options, cache=False)
+            self._dispatcher = numba.njit(**options)(fn)
+            if self.options.get("cache"):
+                _enable_caching(self._dispatcher, self.py_func.__module__)
             for name, v in g.items():  # after: kernels of one module refer to each other
                 if isinstance(v, Kernel):
                     g[name] = v.dispatcher()
         return self._dispatcher
+
+
+#: guards numba's cache directory setting while one dispatcher's cache is made
+_CACHE_LOCK = threading.Lock()
+
+
+def _enable_caching(dispatcher, module: str) -> None:
+    """numba's on-disk cache for ``dispatcher``, a kernel of ``module``, in a directory named by
+    the sources of every kernel module it can call (``__pycache__/numba-<digest>`` beside the
+    module): numba checks a cached kernel against its own file only, so a kernel that calls a
+    kernel of another module, edited since, ran that kernel's old code (tested). The directories
+    of older sources stay until ``__pycache__`` is removed. A cache directory of the user's
+    (``NUMBA_CACHE_DIR``) is used as it is; where ours cannot be written, numba's own places."""
+    from numba.core import config
+
+    if config.CACHE_DIR:
+        dispatcher.enable_caching()
+        return
+    path = Path(sys.modules[module].__file__).parent / "__pycache__" / f"numba-{_sources_digest(module)}"
+    with _CACHE_LOCK:  # numba reads the setting once, when the cache is made
+        config.CACHE_DIR = str(path)
+        try:
+            dispatcher.enable_caching()
+        finally:
+            config.CACHE_DIR = ""  # unset, as it was
+
+
+@functools.lru_cache(maxsize=None)
+def _sources_digest(module: str) -> str:
+    """A digest of this file and of the sources of ``module`` and of every module whose kernels
+    its namespace holds, and so on: all the code a kernel of ``module`` can compile in."""
+    seen, todo = set(), [module]
+    while todo:
+        m = todo.pop()
+        if m not in seen:
+            seen.add(m)
+            todo += [v.py_func.__module__ for v in vars(sys.modules[m]).values() if isinstance(v, Kernel)]
+    h = hashlib.sha1(Path(__file__).read_bytes())
+    for m in sorted(seen):
+        h.update(m.encode() + b"\0" + Path(sys.modules[m].__file__).read_bytes())
+    return h.hexdigest()[:16]
 
 
 def _named(module: str, qualname: str) -> "Kernel":

@@ -178,3 +178,44 @@ def test_an_extraction_compiled_ahead_is_numbas_to_the_bit(compiled, tmp_path):
     assert len(ahead["curve"]) >= 2 and len(ahead["edges"]) > 0
     for key in ("labels", "edges", "curve"):
         assert ahead[key] == just_in_time[key], key
+
+
+CALLER = """
+from swfg.jit import njit
+from callee import g
+
+
+@njit()
+def f(x):
+    return g(x) + 1
+"""
+CALLEE = """
+from swfg.jit import njit
+
+
+@njit()
+def g(x):
+    return x * {factor}
+"""
+
+
+def test_a_cached_kernel_runs_its_callees_new_code(tmp_path):
+    """numba checks a cached kernel against its own file only: one that calls a kernel of another
+    module, edited since, ran the callee's old code from numba's cache (4 here, not 7). The
+    kernels are compiled by numba, in fresh interpreters, each with numba's on-disk cache."""
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(tmp_path)])
+
+    def f_of_3():
+        out = subprocess.run([sys.executable, "-c", "import caller; print(caller.f(3))"], cwd=tmp_path, env=env,
+                             capture_output=True, text=True, check=True)
+        return int(out.stdout)
+
+    (tmp_path / "caller.py").write_text(CALLER)
+    (tmp_path / "callee.py").write_text(CALLEE.format(factor=1))
+    assert f_of_3() == 4
+    assert any(tmp_path.rglob("*.nbi")), "numba cached nothing: the test would not see a stale cache"
+    (tmp_path / "callee.py").write_text(CALLEE.format(factor=2) + "\n")
+    assert f_of_3() == 7
