@@ -117,13 +117,15 @@ def _enable_caching(dispatcher, module: str) -> None:
     module): numba checks a cached kernel against its own file only, so a kernel that calls a
     kernel of another module, edited since, ran that kernel's old code (tested). The directories
     of older sources stay until ``__pycache__`` is removed. A cache directory of the user's
-    (``NUMBA_CACHE_DIR``) is used as it is; where ours cannot be written, numba's own places."""
+    (``NUMBA_CACHE_DIR``) is used as it is; where ours cannot be written, or the module has no
+    file (a notebook's), numba's own places."""
     from numba.core import config
 
-    if config.CACHE_DIR:
+    source = _source(module)
+    if config.CACHE_DIR or source is None:
         dispatcher.enable_caching()
         return
-    path = Path(sys.modules[module].__file__).parent / "__pycache__" / f"numba-{_sources_digest(module)}"
+    path = source.parent / "__pycache__" / f"numba-{_sources_digest(module)}"
     with _CACHE_LOCK:  # numba reads the setting once, when the cache is made
         config.CACHE_DIR = str(path)
         try:
@@ -141,11 +143,19 @@ def _sources_digest(module: str) -> str:
         m = todo.pop()
         if m not in seen:
             seen.add(m)
-            todo += [v.py_func.__module__ for v in vars(sys.modules[m]).values() if isinstance(v, Kernel)]
+            names = getattr(sys.modules.get(m), "__dict__", {})
+            todo += [v.py_func.__module__ for v in names.values() if isinstance(v, Kernel)]
     h = hashlib.sha1(Path(__file__).read_bytes())
     for m in sorted(seen):
-        h.update(m.encode() + b"\0" + Path(sys.modules[m].__file__).read_bytes())
+        source = _source(m)
+        h.update(m.encode() + b"\0" + (source.read_bytes() if source is not None else b""))
     return h.hexdigest()[:16]
+
+
+def _source(module: str) -> Path | None:
+    """The source file of the imported ``module``, None when it has none."""
+    f = getattr(sys.modules.get(module), "__file__", None)
+    return Path(f) if f and f.endswith(".py") and os.path.isfile(f) else None
 
 
 def _named(module: str, qualname: str) -> "Kernel":

@@ -219,3 +219,19 @@ def test_a_cached_kernel_runs_its_callees_new_code(tmp_path):
     assert any(tmp_path.rglob("*.nbi")), "numba cached nothing: the test would not see a stale cache"
     (tmp_path / "callee.py").write_text(CALLEE.format(factor=2) + "\n")
     assert f_of_3() == 7
+
+
+def test_a_kernel_without_a_source_file_is_cached_as_numba_would():
+    """A kernel of a module with no file (code run by ``python -c``, a notebook's cell) gets
+    numba's own cache locators: here numba's refusal, not an error of swfg.jit's."""
+    import types
+
+    mod = types.ModuleType("kernel_without_file")
+    exec("from swfg.jit import njit\n@njit()\ndef h(x):\n    return x + 1\n", mod.__dict__)
+    sys.modules[mod.__name__] = mod
+    try:
+        with pytest.raises(RuntimeError, match="no locator available"):
+            mod.h(2)
+    finally:
+        del sys.modules[mod.__name__]
+        jit._KERNELS.pop(mod.h.name, None)
