@@ -55,6 +55,7 @@ def njit(aot=(), **options):
     def wrap(fn):
         k = Kernel(fn, options, tuple(aot))
         _KERNELS[k.name] = k
+        _record_source(fn.__module__)
         return k
 
     return wrap
@@ -109,35 +110,64 @@ class Kernel:
 
 #: guards numba's cache directory setting while one dispatcher's cache is made
 _CACHE_LOCK = threading.Lock()
+#: per module that defines kernels, a digest of its source as it was imported (recorded as it
+#: defines its first kernel): what numba compiles, even when the file is edited later
+_SOURCES: dict[str, str] = {}
+
+
+def _record_source(module: str) -> None:
+    if module not in _SOURCES:
+        f = getattr(sys.modules.get(module), "__file__", None)
+        try:
+            _SOURCES[module] = hashlib.sha1(Path(f).read_bytes()).hexdigest() if f else ""
+        except OSError:  # no readable source (a zip, a frozen module): its name only
+            _SOURCES[module] = ""
+
+
+_record_source(__name__)  # the dispatchers' options are this file's
 
 
 def _enable_caching(dispatcher, module: str) -> None:
     """numba's on-disk cache for ``dispatcher``, a kernel of ``module``, in a directory named by
-    the sources of every kernel module it can call (``__pycache__/numba-<digest>`` beside the
-    module): numba checks a cached kernel against its own file only, so a kernel that calls a
-    kernel of another module, edited since, ran that kernel's old code (tested). The directories
-    of older sources stay until ``__pycache__`` is removed. A cache directory of the user's
-    (``NUMBA_CACHE_DIR``) is used as it is; where ours cannot be written, or the module has no
-    file (a notebook's), numba's own places."""
+    the sources of its module and of every kernel module it can call (:func:`_sources_digest`):
+    numba checks a cached kernel against its own file only, so a kernel that calls a kernel of
+    another module, edited since, ran that kernel's old code (tested). The directory is
+    ``numba-<digest>`` in the user's ``NUMBA_CACHE_DIR``, else in the ``__pycache__`` beside the
+    module, else (not writable: a shared venv) in numba's per-user cache; the directories of
+    older sources stay. A module without a file (a notebook's) gets numba's own places."""
     from numba.core import config
+    from numba.misc.appdirs import AppDirs
 
-    source = _source(module)
-    if config.CACHE_DIR or source is None:
-        dispatcher.enable_caching()
-        return
-    path = source.parent / "__pycache__" / f"numba-{_sources_digest(module)}"
     with _CACHE_LOCK:  # numba reads the setting once, when the cache is made
+        user = config.CACHE_DIR
+        name = f"numba-{_sources_digest(module)}"
+        f = getattr(sys.modules.get(module), "__file__", None)
+        if user:
+            path = Path(user) / name
+        elif f and _writable(Path(f).parent / "__pycache__" / name):
+            path = Path(f).parent / "__pycache__" / name
+        else:
+            path = Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / name
         config.CACHE_DIR = str(path)
         try:
             dispatcher.enable_caching()
         finally:
-            config.CACHE_DIR = ""  # unset, as it was
+            config.CACHE_DIR = user
+
+
+def _writable(path: Path) -> bool:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        return os.access(path, os.W_OK | os.X_OK)
+    except OSError:
+        return False
 
 
 @functools.lru_cache(maxsize=None)
 def _sources_digest(module: str) -> str:
-    """A digest of this file and of the sources of ``module`` and of every module whose kernels
-    its namespace holds, and so on: all the code a kernel of ``module`` can compile in."""
+    """A digest of this file and of the sources, as imported, of ``module`` and of every module
+    whose kernels its namespace holds, and so on: the kernels a kernel of ``module`` can call and
+    the constants of their modules (not plain numba functions of other packages)."""
     seen, todo = set(), [module]
     while todo:
         m = todo.pop()
@@ -145,17 +175,10 @@ def _sources_digest(module: str) -> str:
             seen.add(m)
             names = getattr(sys.modules.get(m), "__dict__", {})
             todo += [v.py_func.__module__ for v in names.values() if isinstance(v, Kernel)]
-    h = hashlib.sha1(Path(__file__).read_bytes())
+    h = hashlib.sha1(_SOURCES.get(__name__, "").encode())
     for m in sorted(seen):
-        source = _source(m)
-        h.update(m.encode() + b"\0" + (source.read_bytes() if source is not None else b""))
+        h.update(f"{m}:{_SOURCES.get(m, '')};".encode())
     return h.hexdigest()[:16]
-
-
-def _source(module: str) -> Path | None:
-    """The source file of the imported ``module``, None when it has none."""
-    f = getattr(sys.modules.get(module), "__file__", None)
-    return Path(f) if f and f.endswith(".py") and os.path.isfile(f) else None
 
 
 def _named(module: str, qualname: str) -> "Kernel":

@@ -199,26 +199,49 @@ def g(x):
 """
 
 
-def test_a_cached_kernel_runs_its_callees_new_code(tmp_path):
-    """numba checks a cached kernel against its own file only: one that calls a kernel of another
-    module, edited since, ran the callee's old code from numba's cache (4 here, not 7). The
-    kernels are compiled by numba, in fresh interpreters, each with numba's on-disk cache."""
+def _f_of_3(tmp_path, env=(), then=""):
+    """``caller.f(3)`` in a fresh interpreter with numba's on-disk cache, ``env`` added to its
+    environment, the Python code ``then`` run before the call."""
     import os
 
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env = {**{k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}, **dict(env)}
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(tmp_path)])
+    code = "import caller\n" + then + "print(caller.f(3))\n"
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True,
+                         check=True)
+    return int(out.stdout)
 
-    def f_of_3():
-        out = subprocess.run([sys.executable, "-c", "import caller; print(caller.f(3))"], cwd=tmp_path, env=env,
-                             capture_output=True, text=True, check=True)
-        return int(out.stdout)
 
+#: where the cache goes: beside the modules; in the user's NUMBA_CACHE_DIR; in numba's per-user
+#: cache (XDG_CACHE_HOME here) when the modules' directory cannot be written
+PLACES = {"beside": ({}, ""), "NUMBA_CACHE_DIR": ({"NUMBA_CACHE_DIR": "{tmp}/numba cache"}, ""),
+          "read-only": ({"XDG_CACHE_HOME": "{tmp}/xdg"}, "import swfg.jit\nswfg.jit._writable = lambda path: False\n")}
+
+
+@pytest.mark.parametrize("place", PLACES)
+def test_a_cached_kernel_runs_its_callees_new_code(tmp_path, place):
+    """numba checks a cached kernel against its own file only: one that calls a kernel of another
+    module, edited since, ran the callee's old code from numba's cache (4 here, not 7). The
+    kernels are compiled by numba, in fresh interpreters."""
+    env, then = PLACES[place]
+    env = {k: v.format(tmp=tmp_path) for k, v in env.items()}
     (tmp_path / "caller.py").write_text(CALLER)
     (tmp_path / "callee.py").write_text(CALLEE.format(factor=1))
-    assert f_of_3() == 4
-    assert any(tmp_path.rglob("*.nbi")), "numba cached nothing: the test would not see a stale cache"
+    assert _f_of_3(tmp_path, env, then) == 4
+    cached = {p.parent.relative_to(tmp_path).parts[0] for p in tmp_path.rglob("*.nbi")}
+    assert cached == {{"beside": "__pycache__", "NUMBA_CACHE_DIR": "numba cache", "read-only": "xdg"}[place]}
     (tmp_path / "callee.py").write_text(CALLEE.format(factor=2) + "\n")
-    assert f_of_3() == 7
+    assert _f_of_3(tmp_path, env, then) == 7
+
+
+def test_a_kernel_compiled_after_its_callees_edit_is_cached_as_the_code_it_ran(tmp_path):
+    """A process that imported the callee before its file was edited compiles the callee it
+    imported (4); its cache entry must not be taken for the edited callee's (7)."""
+    (tmp_path / "caller.py").write_text(CALLER)
+    (tmp_path / "callee.py").write_text(CALLEE.format(factor=1))
+    edit = f"open({str(tmp_path / 'callee.py')!r}, 'w').write({CALLEE.format(factor=2)!r})\n"
+    assert _f_of_3(tmp_path, then=edit) == 4
+    assert _f_of_3(tmp_path) == 7
 
 
 def test_a_kernel_without_a_source_file_is_cached_as_numba_would():
