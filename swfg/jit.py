@@ -115,9 +115,14 @@ _CACHE_LOCK = threading.Lock()
 _SOURCES: dict[str, str] = {}
 
 
+def _file(module: str) -> str | None:
+    """The file the imported ``module`` was loaded from, None for one without (a notebook's)."""
+    return getattr(sys.modules.get(module), "__file__", None)
+
+
 def _record_source(module: str) -> None:
     if module not in _SOURCES:
-        f = getattr(sys.modules.get(module), "__file__", None)
+        f = _file(module)
         try:
             _SOURCES[module] = hashlib.sha1(Path(f).read_bytes()).hexdigest() if f else ""
         except OSError:  # no readable source (a zip, a frozen module): its name only
@@ -141,7 +146,7 @@ def _enable_caching(dispatcher, module: str) -> None:
     with _CACHE_LOCK:  # numba reads the setting once, when the cache is made
         user = config.CACHE_DIR
         name = f"numba-{_sources_digest(module)}"
-        f = getattr(sys.modules.get(module), "__file__", None)
+        f = _file(module)
         if user:
             path = Path(user) / name
         elif f and _writable(Path(f).parent / "__pycache__" / name):

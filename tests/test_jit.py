@@ -213,9 +213,12 @@ def _f_of_3(tmp_path, env=(), then=""):
 
 
 #: where the cache goes: beside the modules; in the user's NUMBA_CACHE_DIR; in numba's per-user
-#: cache (XDG_CACHE_HOME here) when the modules' directory cannot be written
-PLACES = {"beside": ({}, ""), "NUMBA_CACHE_DIR": ({"NUMBA_CACHE_DIR": "{tmp}/numba cache"}, ""),
-          "read-only": ({"XDG_CACHE_HOME": "{tmp}/xdg"}, "import swfg.jit\nswfg.jit._writable = lambda path: False\n")}
+#: cache (XDG_CACHE_HOME here) when the modules' directory cannot be written. Each: the
+#: environment, the code run before the call, the directory of tmp_path the cache must be in
+PLACES = {"beside": ({}, "", "__pycache__"),
+          "NUMBA_CACHE_DIR": ({"NUMBA_CACHE_DIR": "{tmp}/numba cache"}, "", "numba cache"),
+          "read-only": ({"XDG_CACHE_HOME": "{tmp}/xdg"}, "import swfg.jit\nswfg.jit._writable = lambda path: False\n",
+                        "xdg")}
 
 
 @pytest.mark.parametrize("place", PLACES)
@@ -223,13 +226,13 @@ def test_a_cached_kernel_runs_its_callees_new_code(tmp_path, place):
     """numba checks a cached kernel against its own file only: one that calls a kernel of another
     module, edited since, ran the callee's old code from numba's cache (4 here, not 7). The
     kernels are compiled by numba, in fresh interpreters."""
-    env, then = PLACES[place]
+    env, then, where = PLACES[place]
     env = {k: v.format(tmp=tmp_path) for k, v in env.items()}
     (tmp_path / "caller.py").write_text(CALLER)
     (tmp_path / "callee.py").write_text(CALLEE.format(factor=1))
     assert _f_of_3(tmp_path, env, then) == 4
     cached = {p.parent.relative_to(tmp_path).parts[0] for p in tmp_path.rglob("*.nbi")}
-    assert cached == {{"beside": "__pycache__", "NUMBA_CACHE_DIR": "numba cache", "read-only": "xdg"}[place]}
+    assert cached == {where}
     (tmp_path / "callee.py").write_text(CALLEE.format(factor=2) + "\n")
     assert _f_of_3(tmp_path, env, then) == 7
 
