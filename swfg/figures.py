@@ -3,7 +3,7 @@
 - :func:`search_curve_figure` — Fig. 6: reconstruction Hausdorff vs patch count of the search;
 - :func:`panel_figure` — Fig. 14: original mesh, VSA patches, wireframe, reconstruction;
 - :func:`methods_figure` — every method's wireframe on one model, side by side;
-- :func:`distance_bars` — Table 2 as grouped bars;
+- :func:`distance_bars` — Table 2 as grouped bars, with each wireframe's size;
 - :func:`ratedistortion_figure` — Hausdorff / RMS / sharp F1 against wireframe length along
   each method's sweep;
 - :func:`na_figure` — the placeholder for a figure whose inputs failed.
@@ -88,8 +88,8 @@ def _metrics_line(rec: dict) -> str:
 
 def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, out, model, method,
                  label=None, closed=False):
-    """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue) and
-    the reconstruction, side by side. ``closed``: the mesh is closed and wound outward (its
+    """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue; its
+    size, :func:`complexity_line`, above it) and the reconstruction, side by side. ``closed``: the mesh is closed and wound outward (its
     validation's ``outward``), so its back faces are not drawn (:func:`swfg.render.render_mesh`);
     never for the reconstruction, which may fold."""
     from . import wireframe as wfm
@@ -106,8 +106,9 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)", closed=closed)
     render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
                 title=f"{label} patches ({patches['n_patches']})", closed=closed)
+    size = complexity_line(wf.stats)  # beside the reconstruction's score: every pinned vertex is exact
     render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
-                title=f"wireframe ({len(wf.curves)} curves, {sum(c.sharp for c in wf.curves)} sharp)",
+                title=f"wireframe, {sum(c.sharp for c in wf.curves)} sharp:\n{size or f'{len(wf.curves)} curves'}",
                 closed=closed)
     if rec.get("status") == "ok":
         Vr, Fr = _load(recon_path)
@@ -155,35 +156,45 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
 
 
 def distance_bars(summary_csv, out, methods, labels=None):
-    """Table 2 as grouped bars: Hausdorff and RMS per model, one colour per method; N.A. cells
-    are marked on the axis instead of a bar."""
+    """Table 2 as grouped bars: Hausdorff and RMS per model, one colour per method, and below
+    them each wireframe's size as the share of the mesh's vertices it pins. Every pinned vertex
+    is reproduced exactly, so a denser wireframe can only lower the distances: the size panel
+    keeps that beside the scores (the comparison at one size is ``table2_budget``). N.A. cells
+    are marked on the axis instead of a bar; a wireframe without scores (no reconstruction, or
+    its evaluation failed) still has a size."""
     from .tables import read_summary
 
     labels = labels or {}
     df = read_summary(summary_csv)
     models = sorted(df["model"].dropna().unique()) if len(df) else []
-    fig, axes = plt.subplots(2, 1, figsize=(max(6.0, 0.3 * len(models) * len(methods) + 2), 6),
-                             sharex=True)
+    panels = (("hausdorff", "Hausdorff (diagonal = 1)", 1.0, ("ok",)),
+              ("rms", "RMS (diagonal = 1)", 1.0, ("ok",)),
+              ("wireframe.pinned_fraction", "pinned vertices (% of the mesh's)", 100.0, None))
+    w = max(6.0, 0.3 * len(models) * len(methods) + 2)
+    fig, axes = plt.subplots(len(panels), 1, figsize=(w, 8.4), sharex=True)
     width = 0.8 / max(1, len(methods))
     x = np.arange(len(models))
-    for ax, col, name in ((axes[0], "hausdorff", "Hausdorff"), (axes[1], "rms", "RMS")):
+    for ax, (col, name, scale, shown) in zip(axes, panels):  # shown: the statuses drawn (None: any)
         for i, m in enumerate(methods):
             vals = []
             for model in models:
                 row = df[(df["model"] == model) & (df["method"] == m)]
-                v = row[col].iloc[0] if col in row and len(row) and row["status"].iloc[0] == "ok" else None
-                vals.append(np.nan if v is None or (isinstance(v, float) and math.isnan(v)) else float(v))
+                shows = len(row) and (shown is None or row["status"].iloc[0] in shown)
+                v = row[col].iloc[0] if col in row and shows else None
+                vals.append(np.nan if v is None or (isinstance(v, float) and math.isnan(v)) else scale * float(v))
             vals = np.array(vals)
             xs = x - 0.4 + width * (i + 0.5)
             ax.bar(xs, np.nan_to_num(vals), width, label=labels.get(m, m), color=f"C{i}")
             for xx in xs[np.isnan(vals)]:
                 ax.text(xx, 0, "N.A.", rotation=90, ha="center", va="bottom", fontsize=6)
-        ax.set_ylabel(f"{name} (diagonal = 1)")
-        ax.set_ylim(bottom=0)  # distances: every cell N.A. would otherwise centre the axis on 0
+        ax.set_ylabel(name)
+        ax.set_ylim(bottom=0)  # every cell N.A. would otherwise centre the axis on 0
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8, ncol=len(methods))
-    axes[1].set_xticks(x, models, rotation=45, ha="right")
-    axes[0].set_title("Reconstruction error per model and method (Table 2)", fontsize=10)
+    axes[-1].set_xticks(x, models, rotation=45, ha="right")
+    axes[0].set_title(textwrap.fill("Reconstruction error per model and method (Table 2), with each wireframe's "
+                                    "size (bottom): every pinned vertex is exact, so more pins can only lower "
+                                    "the error", int(14 * w)), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, out)
 

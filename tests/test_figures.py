@@ -1,12 +1,15 @@
 """swfg.figures through the workflow's figure jobs: the mesh's own panels leave out its back faces
 exactly when the mesh stage's record says the mesh is closed and wound outward; the
-reconstruction's panel never does (its surface may fold)."""
+reconstruction's panel never does (its surface may fold). Table 2's bars draw each wireframe's
+size beside its scores."""
 import numpy as np
+import pandas as pd
 import pytest
 import trimesh
 
 import swfg.figures as figures
 from swfg.harness import jobs
+from swfg import wireframe as wfm
 from swfg.io import write_json, write_mesh
 from swfg.methods import run, write_outputs
 
@@ -28,10 +31,11 @@ def outputs(tmp_path):
 
 @pytest.mark.parametrize("report", [{"outward": True}, {"outward": False}, {}])  # {}: a record from before
 def test_mesh_panels_cull_only_where_the_mesh_record_says_outward(outputs, tmp_path, monkeypatch, report):
-    drawn = []
+    drawn, panel_titles = [], []
 
     def render_mesh(ax, V, F, **kw):
         drawn.append((kw.get("title", "").split(":")[0], kw.get("closed", False)))
+        panel_titles.append(kw.get("title", ""))
         return real(ax, V, F, **kw)
 
     real = figures.render_mesh
@@ -45,6 +49,32 @@ def test_mesh_panels_cull_only_where_the_mesh_record_says_outward(outputs, tmp_p
                          "output": {"png": str(tmp_path / "methods.png")},
                          "params": {"methods": ["swfg"]}, "wildcards": {"model": "box"}})
     cull = bool(report.get("outward"))
-    assert drawn == [("box", cull), ("swfg patches (6)", cull), ("wireframe (12 curves, 12 sharp)", cull),
+    assert drawn == [("box", cull), ("swfg patches (6)", cull), ("wireframe, 12 sharp", cull),
                      ("reconstruction", False), ("swfg", cull)]
+    assert panel_titles[2].endswith(":\n" + figures.complexity_line(wfm.read(outputs["wire"]).stats))
+    assert "% pinned" in panel_titles[2]
     assert (tmp_path / "panel.png").read_bytes()[:4] == (tmp_path / "methods.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_table2_bars_draw_each_wireframes_size_beside_its_scores(tmp_path, monkeypatch):
+    """Bar heights read back from the figure: the scores where the evaluation is ok, the size
+    (pinned share, %) wherever the wireframe exists, N.A. where a cell has no number."""
+    rows = pd.DataFrame([  # model a: both ok; b: dense's reconstruction N.A., sparse failed at the mesh
+        {"model": "a", "method": "dense", "status": "ok", "hausdorff": 0.01, "rms": 0.002,
+         "wireframe.pinned_fraction": 0.30},
+        {"model": "a", "method": "sparse", "status": "ok", "hausdorff": 0.05, "rms": 0.01,
+         "wireframe.pinned_fraction": 0.04},
+        {"model": "b", "method": "dense", "status": "na", "hausdorff": None, "rms": None,
+         "wireframe.pinned_fraction": 0.25},
+        {"model": "b", "method": "sparse", "status": "failed", "hausdorff": None, "rms": None,
+         "wireframe.pinned_fraction": None}])
+    rows.to_csv(tmp_path / "summary.csv", index=False)
+    figs = []
+    monkeypatch.setattr(figures, "save_figure", lambda fig, out: figs.append(fig))
+    jobs.figure_bars({"input": {"summary": str(tmp_path / "summary.csv")},
+                      "output": {"png": str(tmp_path / "bars.png")}, "params": {"methods": ["dense", "sparse"]}})
+    (fig,) = figs
+    heights = [[round(b.get_height(), 9) for b in ax.patches] for ax in fig.axes]  # dense a, b; sparse a, b
+    assert heights == [[0.01, 0, 0.05, 0], [0.002, 0, 0.01, 0], [30.0, 25.0, 4.0, 0]]
+    assert [sum(t.get_text() == "N.A." for t in ax.texts) for ax in fig.axes] == [2, 2, 1]
+    assert "pinned" in fig.axes[2].get_ylabel()
