@@ -226,7 +226,8 @@ def cli_evaluate(args) -> int:
     write_json(args.output, record)
     status = res["status"]
     msg = (f"H={res['hausdorff']:.6g} RMS={res['rms']:.6g}" if status == "ok" else f"N.A.: {res['reason']}")
-    print(f"{args.wire}: {res['recon_method']}, {res['n_regions']} regions, {msg}")
+    size = wfm.size_line(record["wireframe"])  # beside the score: every pinned vertex is exact
+    print(f"{args.wire} ({size}): {res['recon_method']}, {res['n_regions']} regions, {msg}")
     return 0
 
 

@@ -89,9 +89,10 @@ def _metrics_line(rec: dict) -> str:
 def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, out, model, method,
                  label=None, closed=False):
     """Fig. 14: original, patches (per-face colours), wireframe (sharp red, others blue; its
-    size, :func:`complexity_line`, above it) and the reconstruction, side by side. ``closed``: the mesh is closed and wound outward (its
-    validation's ``outward``), so its back faces are not drawn (:func:`swfg.render.render_mesh`);
-    never for the reconstruction, which may fold."""
+    size above it, :func:`swfg.wireframe.size_line`) and the reconstruction, side by side.
+    ``closed``: the mesh is closed and wound outward (its validation's ``outward``), so its back
+    faces are not drawn (:func:`swfg.render.render_mesh`); never for the reconstruction, which
+    may fold."""
     from . import wireframe as wfm
     from .io import read_patches
     from .methods import check_outputs
@@ -106,7 +107,7 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)", closed=closed)
     render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
                 title=f"{label} patches ({patches['n_patches']})", closed=closed)
-    size = complexity_line(wf.stats)  # beside the reconstruction's score: every pinned vertex is exact
+    size = wfm.size_line(wf.stats)  # beside the reconstruction's score: every pinned vertex is exact
     render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
                 title=f"wireframe, {sum(c.sharp for c in wf.curves)} sharp:\n{size or f'{len(wf.curves)} curves'}",
                 closed=closed)
@@ -117,16 +118,6 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
         _na_axes(axes[3], "reconstruction", rec.get("reason") or rec.get("status"))
     fig.tight_layout()
     return save_figure(fig, out)
-
-
-def complexity_line(stats: dict) -> str:
-    """A wireframe's size in one line: curves, total length, pinned vertices, junctions."""
-    if not stats or stats.get("n_curves") is None:
-        return ""
-    pinned = stats.get("pinned_fraction")
-    pinned = "" if pinned is None else f", {100 * pinned:.1f} % pinned"
-    return (f"{stats['n_curves']} curves, L = {stats.get('total_length', float('nan')):.2f}"
-            f"{pinned}, {stats.get('n_junctions', 0)} junctions")
 
 
 def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=None, closed=False):
@@ -149,7 +140,7 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
             continue
         wf = wfm.read(path)
         render_mesh(ax, V, F, curves=wireframe_curves(wf, V),
-                    title=f"{lab}: {complexity_line(wf.stats)}\n{_metrics_line(rec)}", closed=closed)
+                    title=f"{lab}: {wfm.size_line(wf.stats)}\n{_metrics_line(rec)}", closed=closed)
     fig.suptitle(model, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.93))  # leave room for the suptitle above the titles
     return save_figure(fig, out)

@@ -41,10 +41,13 @@ def files(tmp_path):
     return tmp_path, mesh, wire, V, F, wf
 
 
-def test_cli_writes_metrics_and_reconstruction(files):
+def test_cli_writes_metrics_and_reconstruction(files, capfd):
     d, mesh, wire, V, F, wf = files
     out, recon = d / "m.json", d / "r.ply"
     assert cli("evaluate", mesh, wire, "-o", out, "--recon", recon) == 0
+    pinned = 100 * len(np.unique(wf.vertex_ids())) / len(V)  # the score is printed with the size
+    assert f"11 curves, L = {sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() for c in wf.curves):.2f}, " \
+           f"{pinned:.1f} % pinned" in capfd.readouterr().out
     m = json.loads(out.read_text())
     assert m["status"] == "ok" and m["reason"] == ""
     assert m["recon_method"] == "cycles" and m["sharp_ratio"] == 1.0 and m["n_regions"] == 5

@@ -51,7 +51,7 @@ def test_mesh_panels_cull_only_where_the_mesh_record_says_outward(outputs, tmp_p
     cull = bool(report.get("outward"))
     assert drawn == [("box", cull), ("swfg patches (6)", cull), ("wireframe, 12 sharp", cull),
                      ("reconstruction", False), ("swfg", cull)]
-    assert panel_titles[2].endswith(":\n" + figures.complexity_line(wfm.read(outputs["wire"]).stats))
+    assert panel_titles[2].endswith(":\n" + wfm.size_line(wfm.read(outputs["wire"]).stats))
     assert "% pinned" in panel_titles[2]
     assert (tmp_path / "panel.png").read_bytes()[:4] == (tmp_path / "methods.png").read_bytes()[:4] == b"\x89PNG"
 
