@@ -215,8 +215,9 @@ def cli_evaluate(args) -> int:
     rec = res.pop("reconstruction")
     record = {"format": FORMAT, "mesh": wfm.mesh_info(V, F), "mesh_path": str(args.mesh),
               "wire_path": str(args.wire), "extractor": wf.method, **res,
-              "wireframe": {k: v for k, v in (wf.stats or wfm.compute_stats(wf, V)).items()
-                            if k != "open_endpoints"},
+              # the size from the wireframe itself (a file's stats may lack it); a method's own
+              # entries are kept
+              "wireframe": {k: v for k, v in wfm.compute_stats(wf, V).items() if k != "open_endpoints"},
               "extraction": wf.timing}
     if args.recon:
         if rec.status == "ok":

@@ -107,9 +107,9 @@ def panel_figure(mesh_path, patches_path, wire_path, recon_path, metrics_path, o
     render_mesh(axes[0], V, F, title=f"{model}: original ({len(F)} triangles)", closed=closed)
     render_mesh(axes[1], V, F, face_colors=patch_colors(labels),
                 title=f"{label} patches ({patches['n_patches']})", closed=closed)
-    size = wfm.size_line(wf.stats)  # beside the reconstruction's score: every pinned vertex is exact
+    size = wfm.size_line(wfm.compute_stats(wf, V))  # beside the score (every pin is exact); from its curves
     render_mesh(axes[2], V, F, curves=wireframe_curves(wf, V),
-                title=f"wireframe, {sum(c.sharp for c in wf.curves)} sharp:\n{size or f'{len(wf.curves)} curves'}",
+                title=f"wireframe, {sum(c.sharp for c in wf.curves)} sharp:\n{size}",
                 closed=closed)
     if rec.get("status") == "ok":
         Vr, Fr = _load(recon_path)
@@ -139,8 +139,9 @@ def methods_figure(mesh_path, wires: dict, metrics: dict, out, model, labels=Non
             _na_axes(ax, lab, wrec.get("reason"))
             continue
         wf = wfm.read(path)
-        render_mesh(ax, V, F, curves=wireframe_curves(wf, V),
-                    title=f"{lab}: {wfm.size_line(wf.stats)}\n{_metrics_line(rec)}", closed=closed)
+        size = wfm.size_line(wfm.compute_stats(wf, V))  # from its curves: a file's stats may lack it
+        render_mesh(ax, V, F, curves=wireframe_curves(wf, V), title=f"{lab}: {size}\n{_metrics_line(rec)}",
+                    closed=closed)
     fig.suptitle(model, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.93))  # leave room for the suptitle above the titles
     return save_figure(fig, out)
@@ -151,29 +152,25 @@ def distance_bars(summary_csv, out, methods, labels=None):
     them each wireframe's size as the share of the mesh's vertices it pins. Every pinned vertex
     is reproduced exactly, so a denser wireframe can only lower the distances: the size panel
     keeps that beside the scores (the comparison at one size is ``table2_budget``). N.A. cells
-    are marked on the axis instead of a bar; a wireframe without scores (no reconstruction, or
-    its evaluation failed) still has a size."""
-    from .tables import read_summary
+    are marked on the axis instead of a bar; a wireframe without a reconstruction (``na``) still
+    has a size, as in Table 2 (a failed evaluation records none)."""
+    from .harness.records import NA, OK
+    from .tables import cell, read_summary
 
     labels = labels or {}
     df = read_summary(summary_csv)
     models = sorted(df["model"].dropna().unique()) if len(df) else []
-    panels = (("hausdorff", "Hausdorff (diagonal = 1)", 1.0, ("ok",)),
-              ("rms", "RMS (diagonal = 1)", 1.0, ("ok",)),
-              ("wireframe.pinned_fraction", "pinned vertices (% of the mesh's)", 100.0, None))
+    panels = (("hausdorff", "Hausdorff (diagonal = 1)", 1.0, (OK,)),
+              ("rms", "RMS (diagonal = 1)", 1.0, (OK,)),
+              ("wireframe.pinned_fraction", "pinned vertices (% of the mesh's)", 100.0, (OK, NA)))
     w = max(6.0, 0.3 * len(models) * len(methods) + 2)
     fig, axes = plt.subplots(len(panels), 1, figsize=(w, 8.4), sharex=True)
     width = 0.8 / max(1, len(methods))
     x = np.arange(len(models))
-    for ax, (col, name, scale, shown) in zip(axes, panels):  # shown: the statuses drawn (None: any)
+    for ax, (col, name, scale, statuses) in zip(axes, panels):
         for i, m in enumerate(methods):
-            vals = []
-            for model in models:
-                row = df[(df["model"] == model) & (df["method"] == m)]
-                shows = len(row) and (shown is None or row["status"].iloc[0] in shown)
-                v = row[col].iloc[0] if col in row and shows else None
-                vals.append(np.nan if v is None or (isinstance(v, float) and math.isnan(v)) else scale * float(v))
-            vals = np.array(vals)
+            vals = np.array([np.nan if (v := cell(df, model, m, col, statuses)) is None else scale * float(v)
+                             for model in models])
             xs = x - 0.4 + width * (i + 0.5)
             ax.bar(xs, np.nan_to_num(vals), width, label=labels.get(m, m), color=f"C{i}")
             for xx in xs[np.isnan(vals)]:

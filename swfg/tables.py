@@ -109,7 +109,7 @@ def _col(df: pd.DataFrame, name: str) -> pd.Series:
     return df[name] if name in df else pd.Series([None] * len(df), index=df.index, dtype=object)
 
 
-def _cell(df, model, method, name, statuses):
+def cell(df, model, method, name, statuses):
     """One cell of the long table, None unless the row's status is one of ``statuses``."""
     row = df[(df["model"] == model) & (df["method"] == method)]
     if row.empty or row["status"].iloc[0] not in statuses:
@@ -120,13 +120,13 @@ def _cell(df, model, method, name, statuses):
 
 def _value(df, model, method, name):
     """A measurement of (model, method): None unless its evaluation is ``ok``."""
-    return _cell(df, model, method, name, (records.OK,))
+    return cell(df, model, method, name, (records.OK,))
 
 
 def _value_any(df, model, method, name):
     """A wireframe property of (model, method): also for ``na`` rows (the wireframe exists
     without a reconstruction)."""
-    return _cell(df, model, method, name, (records.OK, records.NA))
+    return cell(df, model, method, name, (records.OK, records.NA))
 
 
 def _extracted(df, model, method, name):

@@ -45,9 +45,11 @@ def test_cli_writes_metrics_and_reconstruction(files, capfd):
     d, mesh, wire, V, F, wf = files
     out, recon = d / "m.json", d / "r.ply"
     assert cli("evaluate", mesh, wire, "-o", out, "--recon", recon) == 0
-    pinned = 100 * len(np.unique(wf.vertex_ids())) / len(V)  # the score is printed with the size
-    assert f"11 curves, L = {sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() for c in wf.curves):.2f}, " \
-           f"{pinned:.1f} % pinned" in capfd.readouterr().out
+    # the score is printed with the size: the cube minus one edge has 6 corners of degree 3
+    pinned = 100 * len(np.unique(wf.vertex_ids())) / len(V)
+    length = sum(np.linalg.norm(np.diff(V[c.vertices], axis=0), axis=1).sum() for c in wf.curves)
+    size = f"(11 curves, L = {length:.2f}, {pinned:.1f} % pinned, 6 junctions): cycles, 5 regions, H="
+    assert size in capfd.readouterr().out
     m = json.loads(out.read_text())
     assert m["status"] == "ok" and m["reason"] == ""
     assert m["recon_method"] == "cycles" and m["sharp_ratio"] == 1.0 and m["n_regions"] == 5
@@ -63,6 +65,18 @@ def test_cli_writes_metrics_and_reconstruction(files, capfd):
     # wireframe vertices are pinned and PLY keeps float64: bit for bit the mesh before any file
     V0 = cube()[0]
     assert np.array_equal(V, V0) and np.array_equal(Vr[ids], V0[ids])
+
+
+def test_cli_measures_the_size_of_a_wireframe_whose_file_lacks_it(files, capfd):
+    """A wireframe file whose stats hold only a method's own entries: the record and the printed
+    line still give its size, from its curves; the method's entries are kept."""
+    d, mesh, wire, V, F, wf = files
+    bare = wfm.Wireframe(wf.curves, method="test", mesh=wf.mesh, stats={"n_patches": 6})
+    assert cli("evaluate", mesh, wfm.write_json_file(bare, d / "bare.wire.json"), "-o", d / "m.json") == 0
+    m = json.loads((d / "m.json").read_text())["wireframe"]
+    assert m["n_patches"] == 6 and m["n_curves"] == 11 and m["n_junctions"] == 6
+    assert m["pinned_fraction"] == len(np.unique(wf.vertex_ids())) / len(V)
+    assert "% pinned, 6 junctions): cycles, 5 regions, H=" in capfd.readouterr().out
 
 
 def test_cli_with_ground_truth_and_forced_method(files):
@@ -89,7 +103,7 @@ def test_cli_refuses_a_wireframe_of_another_mesh(files, capfd):
     assert not (d / "m.json").exists()
 
 
-def test_na_when_a_component_has_no_wireframe(files):
+def test_na_when_a_component_has_no_wireframe(files, capfd):
     d, mesh, wire, V, F, wf = files
     V2, F2 = np.r_[V, V + [3.0, 0, 0]], np.r_[F, F + len(V)]
     res = evaluate(V2, F2, wfm.Wireframe(wf.curves))
@@ -106,6 +120,8 @@ def test_na_when_a_component_has_no_wireframe(files):
     m = json.loads((d / "m2.json").read_text())
     assert m["status"] == "na" and m["hausdorff"] is None
     assert not (d / "stale.ply").exists()
+    pinned = 100 * len(np.unique(wf.vertex_ids())) / len(V2)  # an N.A. is printed with the size too
+    assert f"{pinned:.1f} % pinned, 6 junctions): " in capfd.readouterr().out
 
 
 def test_evaluate_empty_wireframe_is_na_with_gt_recall_zero(files):
