@@ -178,7 +178,7 @@ def distance_bars(summary_csv, out, methods, labels=None):
         ax.set_ylabel(name)
         ax.set_ylim(bottom=0)  # every cell N.A. would otherwise centre the axis on 0
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(fontsize=8, ncol=len(methods))
+    axes[0].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.005, 1))  # beside: never over a bar
     axes[-1].set_xticks(x, models, rotation=45, ha="right")
     axes[0].set_title(textwrap.fill("Reconstruction error per model and method (Table 2), with each wireframe's "
                                     "size (bottom): every pinned vertex is exact, so more pins can only lower "
