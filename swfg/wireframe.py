@@ -219,14 +219,10 @@ def compute_stats(wf: Wireframe, V) -> dict:
 
 def size_line(stats: dict) -> str:
     """A wireframe's size in one line from its :func:`compute_stats`: curves, total length, the
-    share of the mesh's vertices it pins, junctions ("" without stats). Shown beside every score:
-    each pinned vertex is reproduced exactly, so a denser wireframe can only score better."""
-    if not stats or stats.get("n_curves") is None:
-        return ""
-    pinned = stats.get("pinned_fraction")
-    pinned = "" if pinned is None else f", {100 * pinned:.1f} % pinned"
-    return (f"{stats['n_curves']} curves, L = {stats.get('total_length', float('nan')):.2f}"
-            f"{pinned}, {stats.get('n_junctions', 0)} junctions")
+    share of the mesh's vertices it pins, junctions. Shown beside every score: each pinned vertex
+    is reproduced exactly, so a denser wireframe can only score better."""
+    return (f"{stats['n_curves']} curves, L = {stats['total_length']:.2f}, "
+            f"{100 * stats['pinned_fraction']:.1f} % pinned, {stats['n_junctions']} junctions")
 
 
 def to_dict(wf: Wireframe, V=None) -> dict:
